@@ -17,11 +17,16 @@ from ._globalopt import (
     STATUS_NUMERICAL_ERROR,
     STATUS_OPTIMAL,
     STATUS_TIME_LIMIT,
+    LOCAL_AUTO,
+    LOCAL_IPOPT,
+    LOCAL_NATIVE,
     Params,
     Report,
     __version__,
     error,
 )
+
+from ._triangulation import triangulatePoints
 
 if hasattr(_globalopt, "conic"):  # absent only in a build without the solver sources
     from . import conic
@@ -30,5 +35,6 @@ __all__ = [
     "NORM_L2_L2", "NORM_L2_L1", "NORM_L1_L1",
     "STATUS_OPTIMAL", "STATUS_ITERATION_LIMIT", "STATUS_TIME_LIMIT", "STATUS_INFEASIBLE",
     "STATUS_NUMERICAL_ERROR", "STATUS_INVALID_INPUT",
-    "Params", "Report", "error", "__version__",
+    "LOCAL_AUTO", "LOCAL_IPOPT", "LOCAL_NATIVE",
+    "Params", "Report", "error", "__version__", "triangulatePoints",
 ]

@@ -1,3 +1,8 @@
+from typing import Callable, Sequence, overload
+
+import numpy
+from numpy.typing import ArrayLike
+
 from . import conic as conic
 
 __version__: str
@@ -13,6 +18,10 @@ STATUS_INFEASIBLE: int
 STATUS_NUMERICAL_ERROR: int
 STATUS_INVALID_INPUT: int
 
+LOCAL_AUTO: int
+LOCAL_IPOPT: int
+LOCAL_NATIVE: int
+
 class error(ValueError): ...
 
 class Params:
@@ -23,6 +32,7 @@ class Params:
     timeLimit: float
     maxReprojError: float
     polish: bool
+    localSolver: int
     numThreads: int
     def __init__(
         self,
@@ -34,6 +44,7 @@ class Params:
         timeLimit: float = ...,
         maxReprojError: float = ...,
         polish: bool = ...,
+        localSolver: int = ...,
         numThreads: int = ...,
     ) -> None: ...
     def isValid(self) -> bool: ...
@@ -53,5 +64,23 @@ class Report:
     timePolish: float
     timeInit: float
     message: str
+    itemStatus: numpy.ndarray
+    itemCost: numpy.ndarray
+    itemLowerBound: numpy.ndarray
+    itemGap: numpy.ndarray
+    itemTime: numpy.ndarray
+    itemIterations: numpy.ndarray
+    itemNodes: numpy.ndarray
+    itemSocpSolves: numpy.ndarray
+    itemSocpIterations: numpy.ndarray
+    itemMessage: list[str]
     def __init__(self, **fields: object) -> None: ...
     def brief(self) -> str: ...
+
+@overload
+def triangulatePoints(projMatr1: ArrayLike, projMatr2: ArrayLike, projPoints1: ArrayLike,
+                      projPoints2: ArrayLike) -> numpy.ndarray: ...
+@overload
+def triangulatePoints(points2d: Sequence[ArrayLike], projectionMatrices: Sequence[ArrayLike],
+                      params: Params | None = ..., *,
+                      progress: Callable[[int, int], bool] | None = ...) -> tuple[numpy.ndarray, Report]: ...

@@ -8,6 +8,7 @@ PYBIND11_MODULE(_globalopt, m) {
     m.attr("__version__") = GLOBALOPT_VERSION;
     globalopt_py::bindErrors(m);
     globalopt_py::bindParams(m);
+    globalopt_py::bindTriangulation(m);
 #ifdef GLOBALOPT_HAVE_CONIC
     py::module_ conic = m.def_submodule("conic", "The project's interior-point SOCP solver (internal layer)");
     globalopt_py::bindConic(conic);

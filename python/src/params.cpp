@@ -4,6 +4,7 @@
 
 #include "opencv2/globalopt/params.hpp"
 
+#include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
 namespace py = pybind11;
@@ -28,6 +29,13 @@ template <class T> T fromKwargs(const py::kwargs& kwargs) {
     return py::cast<T>(obj);
 }
 
+py::array_t<int> intArray(const std::vector<int>& v) {
+    return py::array_t<int>(static_cast<py::ssize_t>(v.size()), v.data());
+}
+py::array_t<double> doubleArray(const std::vector<double>& v) {
+    return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data());
+}
+
 void bindConstants(py::module_& m) {
     using namespace cv::globalopt;
     m.attr("NORM_L2_L2") = static_cast<int>(NORM_L2_L2);
@@ -39,6 +47,9 @@ void bindConstants(py::module_& m) {
     m.attr("STATUS_INFEASIBLE") = static_cast<int>(STATUS_INFEASIBLE);
     m.attr("STATUS_NUMERICAL_ERROR") = static_cast<int>(STATUS_NUMERICAL_ERROR);
     m.attr("STATUS_INVALID_INPUT") = static_cast<int>(STATUS_INVALID_INPUT);
+    m.attr("LOCAL_AUTO") = static_cast<int>(LOCAL_AUTO);
+    m.attr("LOCAL_IPOPT") = static_cast<int>(LOCAL_IPOPT);
+    m.attr("LOCAL_NATIVE") = static_cast<int>(LOCAL_NATIVE);
 }
 
 void bindParamsClass(py::module_& m) {
@@ -54,6 +65,7 @@ void bindParamsClass(py::module_& m) {
         .def_readwrite("timeLimit", &Params::timeLimit)
         .def_readwrite("maxReprojError", &Params::maxReprojError)
         .def_readwrite("polish", &Params::polish)
+        .def_readwrite("localSolver", &Params::localSolver, "LOCAL_AUTO, LOCAL_IPOPT or LOCAL_NATIVE")
         .def_readwrite("numThreads", &Params::numThreads)
         .def(
             "isValid", [](const Params& p) { return p.isValid(); }, "True if every option is in range")
@@ -67,9 +79,9 @@ void bindParamsClass(py::module_& m) {
             "'' if valid, else which option is out of range and why")
         .def("__repr__", [](const Params& p) {
             return cv::format("Params(norm=%d, relTol=%g, absTol=%g, maxIterations=%d, timeLimit=%g, "
-                              "maxReprojError=%g, polish=%s, numThreads=%d)",
+                              "maxReprojError=%g, polish=%s, localSolver=%d, numThreads=%d)",
                               static_cast<int>(p.norm), p.relTol, p.absTol, p.maxIterations, p.timeLimit,
-                              p.maxReprojError, p.polish ? "True" : "False", p.numThreads);
+                              p.maxReprojError, p.polish ? "True" : "False", p.localSolver, p.numThreads);
         });
 }
 
@@ -91,6 +103,19 @@ void bindReportClass(py::module_& m) {
         .def_readwrite("timePolish", &Report::timePolish)
         .def_readwrite("timeInit", &Report::timeInit)
         .def_readwrite("message", &Report::message)
+        .def_property_readonly("itemStatus", [](const Report& r) { return intArray(r.itemStatus); },
+                               "per item (batch): status, a STATUS_* value")
+        .def_property_readonly("itemCost", [](const Report& r) { return doubleArray(r.itemCost); })
+        .def_property_readonly("itemLowerBound", [](const Report& r) { return doubleArray(r.itemLowerBound); })
+        .def_property_readonly("itemGap", [](const Report& r) { return doubleArray(r.itemGap); })
+        .def_property_readonly("itemTime", [](const Report& r) { return doubleArray(r.itemTime); },
+                               "per item: seconds")
+        .def_property_readonly("itemIterations", [](const Report& r) { return intArray(r.itemIterations); })
+        .def_property_readonly("itemNodes", [](const Report& r) { return intArray(r.itemNodes); })
+        .def_property_readonly("itemSocpSolves", [](const Report& r) { return intArray(r.itemSocpSolves); })
+        .def_property_readonly("itemSocpIterations",
+                               [](const Report& r) { return intArray(r.itemSocpIterations); })
+        .def_readonly("itemMessage", &Report::itemMessage)
         .def("brief", &Report::brief, "One line for logs")
         .def("__repr__", [](const Report& r) { return "<Report " + r.brief() + ">"; });
 }

@@ -55,6 +55,8 @@ bool Params::isValid(std::string* why) const {
                   "finite and >= 0 (0 = no limit)");
     check.require(std::isfinite(maxReprojError) && maxReprojError >= 0, "maxReprojError", maxReprojError,
                   "finite and >= 0 (0 = from the incumbent)");
+    check.require(localSolver == LOCAL_AUTO || localSolver == LOCAL_IPOPT || localSolver == LOCAL_NATIVE,
+                  "localSolver", localSolver, "LOCAL_AUTO (0), LOCAL_IPOPT (1) or LOCAL_NATIVE (2)");
     check.require(numThreads >= 0, "numThreads", numThreads, ">= 0 (0 = cv::getNumThreads())");
     if (check.ok && why)
         why->clear();

@@ -36,6 +36,24 @@ void FractionalProgram::validate() const {
             (!t.convex && (!t.a.allFinite() || !std::isfinite(t.a0))))
             CV_Error(Error::StsBadArg, cv::format("program.terms[%d] has a non-finite entry", i));
     }
+    for (size_t k = 0; k < inequalities.size(); ++k) {
+        const Inequality& q = inequalities[k];
+        if (q.a.size() != d || !q.a.allFinite() || !std::isfinite(q.a0))
+            CV_Error(Error::StsBadArg,
+                     cv::format("program.inequalities[%d] must have a finite a of size %d and a finite a0",
+                                int(k), d));
+    }
+}
+
+bool satisfiesInequalities(const FractionalProgram& program, const Eigen::VectorXd& x) {
+    for (const Inequality& q : program.inequalities) {
+        double v = q.a0;
+        for (int c = 0; c < x.size(); ++c)
+            v += q.a[c] * x[c];
+        if (!(v >= 0))
+            return false;
+    }
+    return true;
 }
 
 Eigen::VectorXd numerator(const Term& term, const Eigen::VectorXd& x) {
@@ -72,6 +90,8 @@ double fValue(Norm norm, const Eigen::VectorXd& e, double g) {
 
 double cost(const FractionalProgram& program, const Eigen::VectorXd& x) {
     CV_Assert(x.size() == program.d);
+    if (!satisfiesInequalities(program, x))
+        return std::numeric_limits<double>::infinity();
     double total = 0;
     for (const Term& t : program.terms) {
         const double g = denominator(t, x);

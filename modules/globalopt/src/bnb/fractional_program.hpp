@@ -29,15 +29,26 @@ struct Term {
     bool convex = false;
 };
 
+/// A linear side constraint aᵀx + a0 ≥ 0 of the domain (e.g. triangulation's X₄ ≥ 0, §2).
+struct Inequality {
+    Eigen::VectorXd a;  ///< d
+    double a0 = 0;
+};
+
 struct FractionalProgram {
     int d = 0;  ///< number of unknowns
     Norm norm = Norm::L2_L2;
     std::vector<Term> terms;
+    /// Part of the domain: the cost is +inf where one is violated; every relaxation keeps them.
+    std::vector<Inequality> inequalities;
 
     int numTerms() const { return static_cast<int>(terms.size()); }
     /// Throws cv::Exception naming the bad term/field: sizes, non-finite numbers, d < 1.
     void validate() const;
 };
+
+/// Every inequality holds at x (aᵀx + a0 ≥ 0; false for NaN).
+bool satisfiesInequalities(const FractionalProgram& program, const Eigen::VectorXd& x);
 
 /// e_i(x), and g_i(x) (1 for a convex term).
 Eigen::VectorXd numerator(const Term& term, const Eigen::VectorXd& x);
@@ -46,7 +57,8 @@ double denominator(const Term& term, const Eigen::VectorXd& x);
 /// f(e, g) of §2's table: ‖e‖²/g (L2_L2, g = 1 for a convex term), ‖e‖ or ‖e‖₁.
 double fValue(Norm norm, const Eigen::VectorXd& e, double g);
 
-/// The true cost Σ_i f_i/g_i at x; +inf if some non-convex term has g_i(x) ≤ 0.
+/// The true cost Σ_i f_i/g_i at x; +inf if some non-convex term has g_i(x) ≤ 0 or an inequality
+/// is violated (aᵀx + a0 < 0).
 double cost(const FractionalProgram& program, const Eigen::VectorXd& x);
 
 }  // namespace bnb

@@ -5,7 +5,7 @@
 //   SECANT    min Σ_convex t_i + Σ_other ρ_i,  ρ_i·((U_i + L_i)g_i − U_iL_i) ≥ ‖e_i‖², L_i ≤ g_i ≤ U_i
 //   LINEAR    min Σ_convex t_i + Σ_other t_i/U_i,  f_i ≤ t_i, l_i ≤ t_i ≤ u_i, L_i ≤ g_i ≤ U_i
 //
-// plus xlo ≤ x ≤ xhi as explicit rows: the unknowns' box is part of the node ("for
+// plus the program's inequalities aᵀx + a0 ≥ 0 and xlo ≤ x ≤ xhi as explicit rows: the unknowns' box is part of the node ("for
 // triangulation with branching rank r < n the unknowns need an explicit box of their own", §3),
 // and singleton rows double as the solver's variable bounds. Epigraphs f ≤ t (§2's table):
 // L2_L2 rotated (t/√2, g/√2, e) i.e. t·g ≥ ‖e‖² (g ≡ 1 for a convex term); L2_L1 (t, e) ∈ Q;
@@ -151,6 +151,13 @@ NodeRelaxation buildNodeRelaxation(const FractionalProgram& P, const NodeBox& bo
         B.addVariable(box.xlo[c], box.xhi[c]);
         B.addNonneg(AffineExpr().add(c, 1.0).plus(-box.xlo[c], true));  // x − xlo ≥ 0
         B.addNonneg(AffineExpr().add(c, -1.0).plus(box.xhi[c], true));  // xhi − x ≥ 0
+    }
+
+    for (const Inequality& q : P.inequalities) {  // aᵀx + a0 ≥ 0
+        AffineExpr row;
+        for (int c = 0; c < d; ++c)
+            row.add(c, q.a[c]);
+        B.addNonneg(row.plus(q.a0));
     }
 
     for (int i = 0; i < N; ++i) {

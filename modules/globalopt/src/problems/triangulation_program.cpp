@@ -233,6 +233,7 @@ TriangulationProgram buildTriangulationProgram(const std::vector<Matrix34d>& P,
     // σ·X₄ ≥ 0 in y: X₄ = T.row(3)·(y, 1).
     tp.w = sigma * tp.T.block<1, 3>(3, 0).transpose();
     tp.w0 = sigma * tp.T(3, 3);
+    tp.program.inequalities.push_back({tp.w, tp.w0});
     return tp;
 }
 

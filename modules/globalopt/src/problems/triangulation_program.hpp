@@ -42,7 +42,7 @@ struct TriangulationProgram {
     double costScale = 1;      ///< pixel cost = program cost · costScale (γ² for L2_L2, γ otherwise)
     double incumbentCost = 0;  ///< UB: the incumbent's cost in pixels (px² for L2_L2)
     Eigen::Vector3d yIncumbent = Eigen::Vector3d::Zero();
-    /// The one linear constraint wᵀy + w0 ≥ 0 the B&B must add: σ·X₄ ≥ 0, X₄ the fourth homogeneous
+    /// The one linear constraint wᵀy + w0 ≥ 0 (also program.inequalities[0]): σ·X₄ ≥ 0, X₄ the fourth homogeneous
     /// coordinate of X in the caller's frame, σ = +1 unless the incumbent has X₄ < 0 (then −1: the
     /// incumbent's side of the plane at infinity is kept). Needed for cheirality of the reference view
     /// and for boundedness (DESIGN §2).

@@ -6,6 +6,7 @@
 
 #include <limits>
 #include <string>
+#include <vector>
 
 namespace cv {
 namespace globalopt {
@@ -31,6 +32,13 @@ enum Status {
     STATUS_INVALID_INPUT,  ///< not usable: input or Params rejected (see message); also a report never filled
 };
 
+/// Values of Params::localSolver.
+enum LocalSolver {
+    LOCAL_AUTO = 0,    ///< the benchmark's choice per problem (see Params::localSolver)
+    LOCAL_IPOPT = 1,   ///< Ipopt, exact derivatives, cheirality as inequalities (every norm)
+    LOCAL_NATIVE = 2,  ///< native Levenberg–Marquardt (NORM_L2_L2 only; otherwise Ipopt is used)
+};
+
 /// Options of every global solve. Each comment states the exact test the option enters.
 struct CV_EXPORTS_W_SIMPLE Params {
     /// The cost minimised. Valid: one of the ErrorNorm values.
@@ -53,6 +61,10 @@ struct CV_EXPORTS_W_SIMPLE Params {
     /// Refine the incumbent with a local solver (Ipopt) before and during the search. The
     /// certificate does not depend on it; a good incumbent early only makes pruning bite.
     CV_PROP_RW bool polish = true;
+    /// Which local solver polishes (when polish is true): LOCAL_AUTO picks the native
+    /// Levenberg–Marquardt for unconstrained-in-practice small L2_L2 problems (triangulation),
+    /// where Ipopt's fixed per-call cost (~4 ms) would dominate, and Ipopt otherwise.
+    CV_PROP_RW int localSolver = LOCAL_AUTO;
     /// Worker threads for batches of independent problems (points of a triangulation, ...).
     /// 0 = cv::getNumThreads(). Valid: ≥ 0.
     CV_PROP_RW int numThreads = 1;
@@ -80,6 +92,15 @@ struct CV_EXPORTS_W_SIMPLE Report {
     CV_PROP_RW double timePolish = 0;   ///< s: in the local solver
     CV_PROP_RW double timeInit = 0;     ///< s: initial estimate and initial box
     CV_PROP_RW std::string message;     ///< human-readable: why it stopped, what was wrong
+
+    /// Batches (one entry per item, e.g. per point of a triangulation); empty for a single problem.
+    /// The scalar fields above are then totals: status OPTIMAL only if every item is (else the
+    /// first non-optimal item's status), cost and lowerBound sums (a sum of certified bounds is a
+    /// certified bound on the sum), counts and times summed over items (timeTotal: the wall time).
+    CV_PROP_RW std::vector<int> itemStatus;
+    CV_PROP_RW std::vector<double> itemCost, itemLowerBound, itemGap, itemTime;
+    CV_PROP_RW std::vector<int> itemIterations, itemNodes, itemSocpSolves, itemSocpIterations;
+    CV_PROP_RW std::vector<std::string> itemMessage;
 
     /// One line for logs: status, cost, bound, gap, counts and times.
     CV_WRAP std::string brief() const;
