@@ -78,7 +78,7 @@ private:
     SolveCounters counters_;
     BranchingSet set_;
     XBoxMap xmap_;
-    Eigen::VectorXd rootXlo_, rootXhi_, nlo_, nhi_;
+    Eigen::VectorXd rootXlo_, rootXhi_;
     RelaxationKind kind_ = RelaxationKind::SECANT;
     NodeRelaxationOptions relOpt_;
     std::unique_ptr<conic::Solver> solver_;
@@ -136,7 +136,7 @@ void Search::setNumeratorBounds(NodeBox& box) const {
 
 void Search::setXBox(NodeBox& box) const {
     Eigen::VectorXd lo, hi;
-    xBoxFromDenominators(xmap_, set_, box.L, box.U, nlo_, nhi_, lo, hi);
+    xBoxFromDenominators(xmap_, set_, box.L, box.U, lo, hi);
     box.xlo = lo.cwiseMax(rootXlo_);
     box.xhi = hi.cwiseMin(rootXhi_);
     for (int c = 0; c < P_.d; ++c)
@@ -207,7 +207,6 @@ void Search::run(const Eigen::VectorXd& x0) {
         scale[i] = P_.terms[i].convex ? 1.0 : std::max(denominator(P_.terms[i], x0), 1e-300);
     set_ = chooseBranchingSet(P_, scale, opt_.rankTol);
     res_.rank = set_.rank;
-    xmap_ = makeXBoxMap(P_, set_);
 
     // The initial box (§5).
     const Clock::time_point t0 = Clock::now();
@@ -227,21 +226,8 @@ void Search::run(const Eigen::VectorXd& x0) {
 
     rootXlo_ = gam.box.xlo;
     rootXhi_ = gam.box.xhi;
-    // Bounds of Nᵀx over the root x-box (interval arithmetic), for the per-node x-boxes.
-    const int nr = P_.d - set_.rank;
-    nlo_.resize(nr);
-    nhi_.resize(nr);
-    for (int k = 0; k < nr; ++k) {
-        double lo = 0, hi = 0;
-        for (int c = 0; c < P_.d; ++c) {
-            const double a = xmap_.N(c, k);
-            lo += a >= 0 ? a * rootXlo_[c] : a * rootXhi_[c];
-            hi += a >= 0 ? a * rootXhi_[c] : a * rootXlo_[c];
-        }
-        const double slack = 1e-13 * (std::abs(lo) + std::abs(hi)) + 1e-300;
-        nlo_[k] = lo - slack;
-        nhi_[k] = hi + slack;
-    }
+    xmap_ = gam.xmap;
+    // Solved directions keep the range found over the region; per node, only the a_B rows change.
 
     kind_ = opt_.autoKind ? (P_.norm == Norm::L2_L2 ? RelaxationKind::SECANT : RelaxationKind::ENVELOPE)
                           : opt_.kind;

@@ -73,34 +73,62 @@ conic::Problem regionProblem(const FractionalProgram& P, double rho, const Eigen
 
 }  // namespace
 
-XBoxMap makeXBoxMap(const FractionalProgram& P, const BranchingSet& set) {
+XBoxMap makeXBoxMap(const FractionalProgram& P, const BranchingSet& set, double rho) {
     XBoxMap map;
     const int d = P.d, r = set.rank;
-    Eigen::MatrixXd AB(r, d);
-    map.q0 = Eigen::VectorXd::Zero(d);
+    map.rows.resize(d, d);
+    map.q0.resize(r);
     for (int k = 0; k < r; ++k) {
-        AB.row(k) = P.terms[set.terms[k]].a.transpose();
+        map.rows.row(k) = P.terms[set.terms[k]].a.transpose();
         map.q0[k] = P.terms[set.terms[k]].a0;
     }
-    if (r > 0) {
-        Eigen::JacobiSVD<Eigen::MatrixXd> svd(AB, Eigen::ComputeFullV);
-        map.N = svd.matrixV().rightCols(d - r);
-    } else {
-        map.N = Eigen::MatrixXd::Identity(d, d);
+    map.fixedLo = Eigen::VectorXd::Constant(d - r, -kInf);
+    map.fixedHi = Eigen::VectorXd::Constant(d - r, kInf);
+    map.solved.assign(d - r, 1);
+    int filled = r;
+    // Orthonormal basis of the rows so far, to measure what a candidate row adds.
+    auto residualNorm = [&](const Eigen::VectorXd& v, Eigen::VectorXd* rest) {
+        Eigen::VectorXd w = v;
+        if (filled > 0) {
+            const Eigen::HouseholderQR<Eigen::MatrixXd> qr(map.rows.topRows(filled).transpose());
+            const Eigen::MatrixXd Qb = qr.householderQ() * Eigen::MatrixXd::Identity(d, filled);
+            w -= Qb * (Qb.transpose() * w);
+        }
+        if (rest)
+            *rest = w;
+        return w.norm();
+    };
+    for (const Term& t : P.terms) {
+        if (!t.convex)
+            continue;
+        for (int j = 0; j < t.E.rows() && filled < d; ++j) {
+            const Eigen::VectorXd row = t.E.row(j).transpose();
+            if (!(residualNorm(row, nullptr) > 1e-6 * row.norm()))
+                continue;
+            map.rows.row(filled) = row.transpose();
+            // |e_j| ≤ ‖e‖ ≤ ρ (L2) or ≤ ‖e‖₁ ≤ ρ (L1_L1), g ≡ 1: e_j = rowᵀx + e0_j.
+            map.fixedLo[filled - r] = down(-rho - t.e0[j]);
+            map.fixedHi[filled - r] = up(rho - t.e0[j]);
+            map.solved[filled - r] = 0;
+            ++filled;
+        }
     }
-    Eigen::MatrixXd Q(d, d);
-    Q.topRows(r) = AB;
-    Q.bottomRows(d - r) = map.N.transpose();
-    Eigen::FullPivLU<Eigen::MatrixXd> lu(Q);
-    map.valid = lu.isInvertible();
+    for (int c = 0; c < d && filled < d; ++c) {
+        Eigen::VectorXd rest;
+        if (residualNorm(Eigen::VectorXd::Unit(d, c), &rest) > 1e-3) {
+            map.rows.row(filled) = rest.normalized().transpose();
+            ++filled;
+        }
+    }
+    Eigen::FullPivLU<Eigen::MatrixXd> lu(map.rows);
+    map.valid = filled == d && lu.isInvertible();
     if (map.valid)
         map.Qinv = lu.inverse();
     return map;
 }
 
 void xBoxFromDenominators(const XBoxMap& map, const BranchingSet& set, const Eigen::VectorXd& L,
-                          const Eigen::VectorXd& U, const Eigen::VectorXd& nlo, const Eigen::VectorXd& nhi,
-                          Eigen::VectorXd& xlo, Eigen::VectorXd& xhi) {
+                          const Eigen::VectorXd& U, Eigen::VectorXd& xlo, Eigen::VectorXd& xhi) {
     const int d = static_cast<int>(map.Qinv.rows()), r = set.rank;
     Eigen::VectorXd vlo(d), vhi(d);
     for (int k = 0; k < r; ++k) {
@@ -108,17 +136,19 @@ void xBoxFromDenominators(const XBoxMap& map, const BranchingSet& set, const Eig
         vhi[k] = up(U[set.terms[k]] - map.q0[k]);
     }
     for (int k = r; k < d; ++k) {
-        vlo[k] = nlo[k - r];
-        vhi[k] = nhi[k - r];
+        vlo[k] = map.fixedLo[k - r];
+        vhi[k] = map.fixedHi[k - r];
     }
-    // x = Qinv·v exactly only if Qinv is the exact inverse: widen by |I − Qinv·Q|·max|x|, Q = Qinv⁻¹
-    // approximated by the rows it was computed from (a relative 1e-13 is far above that rounding).
+    // x = Qinv·v holds exactly only for the exact inverse: widen by a relative 1e-13 of the terms, far
+    // above the rounding of an inverse of these well-conditioned (QR-chosen, O(1)) rows.
     xlo.resize(d);
     xhi.resize(d);
     for (int j = 0; j < d; ++j) {
         double lo = 0, hi = 0, mag = 0;
         for (int k = 0; k < d; ++k) {
             const double q = map.Qinv(j, k);
+            if (q == 0)
+                continue;
             lo += q >= 0 ? q * vlo[k] : q * vhi[k];
             hi += q >= 0 ? q * vhi[k] : q * vlo[k];
             mag += std::abs(q) * std::max(std::abs(vlo[k]), std::abs(vhi[k]));
@@ -135,7 +165,8 @@ GammaResult gammaInitialBox(const FractionalProgram& P, const BranchingSet& set,
     const int d = P.d, N = P.numTerms(), r = set.rank;
     if (!(rho > 0) || !std::isfinite(rho))
         CV_Error(Error::StsBadArg, cv::format("rho must be finite and > 0, got %g", rho));
-    const XBoxMap map = makeXBoxMap(P, set);
+    XBoxMap& map = res.xmap;
+    map = makeXBoxMap(P, set, rho);
     if (!map.valid) {
         res.message = "the branching denominators and their complement are not independent";
         return res;
@@ -182,9 +213,8 @@ GammaResult gammaInitialBox(const FractionalProgram& P, const BranchingSet& set,
         }
         if (res.status == GammaStatus::EMPTY)
             return res;
-        Eigen::VectorXd nlo(d - r), nhi(d - r);
         for (int k = 0; k < d - r && certified; ++k)
-            if (!range(map.N.col(k), 0.0, nlo[k], nhi[k]))
+            if (map.solved[k] && !range(map.rows.row(r + k).transpose(), 0.0, map.fixedLo[k], map.fixedHi[k]))
                 break;
         if (res.status == GammaStatus::EMPTY)
             return res;
@@ -193,7 +223,7 @@ GammaResult gammaInitialBox(const FractionalProgram& P, const BranchingSet& set,
             res.message = "a γ-initialisation bound could not be certified";
             return res;
         }
-        xBoxFromDenominators(map, set, box.L, box.U, nlo, nhi, box.xlo, box.xhi);
+        xBoxFromDenominators(map, set, box.L, box.U, box.xlo, box.xhi);
         const double margin = 1e-3 * R;
         bool inside = true;
         for (int c = 0; c < d; ++c)

@@ -30,9 +30,29 @@ enum class GammaStatus {
     NUMERICAL,   ///< a bound could not be certified (solver trouble)
 };
 
+/// The x-box implied by d independent linear forms of x with known ranges: the r branching
+/// denominators (a_bᵀx ∈ [L_b − a0_b, U_b − a0_b], per node) and d − r fixed rows q_kᵀx ∈ [lo_k, hi_k]
+/// — a convex term's numerator rows, whose range |e_k| ≤ ρ holds on the whole γ-region, or, where they
+/// do not complete the rank, directions whose range was solved for. Interval arithmetic on x = Q⁻¹v,
+/// widened by its rounding.
+struct XBoxMap {
+    Eigen::MatrixXd rows;          ///< d×d: the a_B rows first, then the fixed rows
+    Eigen::MatrixXd Qinv;          ///< inverse of rows
+    Eigen::VectorXd q0;            ///< r: a0_B
+    Eigen::VectorXd fixedLo, fixedHi;  ///< d − r ranges of the fixed rows (±inf until known)
+    std::vector<char> solved;      ///< d − r: true for a direction whose range needs its own solves
+    bool valid = false;
+};
+/// The a_B rows completed to rank d, first by the convex terms' numerator rows (ranges ±ρ − e0_k,
+/// no solve needed) then by an orthonormal complement (solved).
+XBoxMap makeXBoxMap(const FractionalProgram& program, const BranchingSet& set, double rho);
+void xBoxFromDenominators(const XBoxMap& map, const BranchingSet& set, const Eigen::VectorXd& L,
+                          const Eigen::VectorXd& U, Eigen::VectorXd& xlo, Eigen::VectorXd& xhi);
+
 struct GammaResult {
     GammaStatus status = GammaStatus::NUMERICAL;
     NodeBox box;  ///< L, U for every non-convex term (convex terms: 1, 1); xlo, xhi; l, u unset
+    XBoxMap xmap; ///< the map that gave box.xlo/xhi, fixed rows' ranges filled in (for per-node boxes)
     std::string message;
 };
 
@@ -45,19 +65,6 @@ struct GammaResult {
 GammaResult gammaInitialBox(const FractionalProgram& program, const BranchingSet& set, double rho,
                             const Eigen::VectorXd& centre, SolveCounters& counters);
 
-/// The x-box implied by the branching denominators' box [L_B, U_B] and, in the directions N (d×(d−r),
-/// orthonormal complement of span{a_B}), the box [nlo, nhi] of Nᵀx: interval arithmetic on x = Q⁻¹v,
-/// widened by its rounding. Used by gammaInitialBox and per node.
-struct XBoxMap {
-    Eigen::MatrixXd N;     ///< d×(d−r)
-    Eigen::MatrixXd Qinv;  ///< d×d inverse of [a_B ; Nᵀ]
-    Eigen::VectorXd q0;    ///< d: (a0_B, 0)
-    bool valid = false;
-};
-XBoxMap makeXBoxMap(const FractionalProgram& program, const BranchingSet& set);
-void xBoxFromDenominators(const XBoxMap& map, const BranchingSet& set, const Eigen::VectorXd& L,
-                          const Eigen::VectorXd& U, const Eigen::VectorXd& nlo, const Eigen::VectorXd& nhi,
-                          Eigen::VectorXd& xlo, Eigen::VectorXd& xhi);
 
 }  // namespace bnb
 }  // namespace globalopt
