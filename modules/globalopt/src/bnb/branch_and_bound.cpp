@@ -234,6 +234,7 @@ void Search::run(const Eigen::VectorXd& x0) {
     relOpt_.lowerCones = false;
     settings_.warmStart = false;
 
+
     std::vector<Node> nodes;
     nodes.reserve(64);
     NodeOrder order{&nodes};

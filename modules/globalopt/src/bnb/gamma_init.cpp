@@ -176,7 +176,13 @@ GammaResult gammaInitialBox(const FractionalProgram& P, const BranchingSet& set,
     for (double R = 1e3 * scale; R <= 1e9 * scale; R *= 1e3) {
         const Eigen::VectorXd lo = centre.array() - R, hi = centre.array() + R;
         conic::Problem prob = regionProblem(P, rho, lo, hi);
-        conic::Solver solver(prob);
+        // A box needs valid bounds, not tight ones: the certified bound is valid at any accuracy, and a
+        // depth range 1e-4 wider costs nothing downstream. Measured on 1000 dinosaur tracks: interior-
+        // point iterations 45120 (1e-8) → 39701 (1e-6) → 33446 (1e-4), every point still certified at
+        // the root and the summed lower bound unchanged to 4 digits.
+        conic::Settings settings;
+        settings.gapAbsTol = settings.gapRelTol = 1e-4;
+        conic::Solver solver(prob, settings);
         bool certified = true;
         // min and max of cᵀx + c0 over region ∩ trial box, certified.
         auto range = [&](const Eigen::VectorXd& c, double c0, double& vmin, double& vmax) -> bool {
