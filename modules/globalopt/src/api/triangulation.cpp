@@ -204,11 +204,8 @@ void triangulatePoints(const std::vector<Mat>& points2d, const std::vector<Mat>&
         std::exception_ptr failure;
         bool stop = false;
         auto finishedCount = [&]() { return doneCount.load(); };
+        // Progress first (done = 0), then about every 0.1 s, and once at the end.
         while (!stop) {
-            {
-                std::unique_lock<std::mutex> lock(mu);
-                cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return finishedCount() >= b.M; });
-            }
             stop = finishedCount() >= b.M;
             if (progress && !cancel.load()) {
                 try {
@@ -219,8 +216,10 @@ void triangulatePoints(const std::vector<Mat>& points2d, const std::vector<Mat>&
                     cancel = true;
                 }
             }
-            if (cancel.load())
-                stop = true;
+            if (cancel.load() || stop)
+                break;
+            std::unique_lock<std::mutex> lock(mu);
+            cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return finishedCount() >= b.M; });
         }
         for (std::thread& t : pool)
             t.join();

@@ -72,7 +72,7 @@ bool chartFromPoint(const TriangulationProgram& tp, const Eigen::Vector4d& X, Ei
 
 /// The cost at y in the caller's units: Σ‖r_i‖² px² (L2_L2), Σ‖r_i‖ px (L2_L1), Σ‖r_i‖₁ px (L1_L1),
 /// r_i the reprojection error of pointFromChart(y) in view i; +inf when X is not strictly in front of a
-/// non-reference camera. The constraint wᵀy + w0 ≥ 0 is not part of the cost.
+/// non-reference camera or on the wrong side of the plane at infinity (wᵀy + w0 < 0: program.inequalities).
 double pixelCost(const TriangulationProgram& tp, const Eigen::Vector3d& y);
 
 }  // namespace problems

@@ -15,7 +15,7 @@ namespace globalopt {
 //! @addtogroup globalopt
 //! @{
 
-/// Called from the thread that called the batch function, about every 0.1 s and once at the end,
+/// Called from the thread that called the batch function: at the start, about every 0.1 s and at the end,
 /// with the number of points finished and the total. Return false to cancel: the points not yet
 /// started are left with STATUS_INVALID_INPUT and the message "cancelled".
 using ProgressCallback = std::function<bool(int done, int total)>;
