@@ -272,6 +272,26 @@ TEST(Globalopt_Polish, BothPolishesReachTheSameMinimumOnTriangulation) {
     }
 }
 
+// The native polish on the L1 norms (IRLS) reaches Ipopt's minimum (Ipopt: exact epigraph for L1_L1,
+// ε-smoothed for L2_L1), judged by the true cost.
+TEST(Globalopt_Polish, NativeIrlsReachesIpoptsMinimumOnL1Norms) {
+    TestRng rng;
+    for (Norm norm : {Norm::L2_L1, Norm::L1_L1})
+        for (int trial = 0; trial < 40; ++trial) {
+            const Triangulation tri = randomTriangulation(rng, rng.integer(2, 10), norm);
+            const Eigen::VectorXd x0 = perturbed(rng, tri, rng.uniform(0.5, 3.0));
+            const PolishResult a = polishIpopt(tri.program, x0);
+            PolishOptions o;
+            o.maxIterations = 1000;  // IRLS converges linearly at the kinks (measured: up to ~750 steps)
+            const PolishResult b = polishGaussNewton(tri.program, x0, o);
+            SCOPED_TRACE("norm " + std::to_string(int(norm)) + " trial " + std::to_string(trial));
+            EXPECT_LE(b.cost, bnb::cost(tri.program, x0));
+            EXPECT_EQ(b.cost, bnb::cost(tri.program, b.x));
+            EXPECT_TRUE(cheiral(tri.program, b.x));
+            EXPECT_LE(b.cost, a.cost * (1 + 1e-5) + 1e-12) << "IRLS " << b.cost << " vs Ipopt " << a.cost;
+        }
+}
+
 TEST(Globalopt_Polish, StartAtTheOptimumStaysThere) {
     TestRng rng;
     for (int trial = 0; trial < 30; ++trial) {
@@ -335,9 +355,7 @@ TEST(Globalopt_Polish, NeverWorseThanTheStartWhenStoppedEarly) {
             const Triangulation tri = randomTriangulation(rng, rng.integer(2, 10), norm);
             const Eigen::VectorXd x0 = perturbed(rng, tri, rng.uniform(1.0, 20.0));
             const double c0 = bnb::cost(tri.program, x0);
-            std::vector<PolishResult> results{polishIpopt(tri.program, x0, o)};
-            if (norm == Norm::L2_L2)
-                results.push_back(polishGaussNewton(tri.program, x0, o));
+            std::vector<PolishResult> results{polishIpopt(tri.program, x0, o), polishGaussNewton(tri.program, x0, o)};
             for (const PolishResult& r : results) {
                 EXPECT_LE(r.cost, c0);
                 EXPECT_EQ(r.improved, r.cost < c0);
@@ -407,9 +425,6 @@ TEST(Globalopt_Polish, RejectsBadInput) {
         o.minDenominator = -1;
         expectThrowsNaming([&] { polishFn(tri.program, good, o); }, "options.minDenominator");
     }
-    FractionalProgram l1 = tri.program;
-    l1.norm = Norm::L1_L1;
-    expectThrowsNaming([&] { polishGaussNewton(l1, good); }, "program.norm");
 }
 
 TEST(Globalopt_Polish, StartBehindACameraIsReturnedUnpolished) {

@@ -84,13 +84,15 @@ private:
     std::unique_ptr<conic::Solver> solver_;
     conic::Settings settings_;
     double userRho_ = kInf;
+    bool bestPolished_ = false;  ///< the incumbent is a local solver's output (or the caller's start)
     double tau_ = kInf;  ///< per-term cost bound used for the numerator bounds u_i
 
     double tolerance(double ub) const { return std::max(opt_.absTol, opt_.relTol * ub); }
     double threshold() const { return std::isfinite(res_.cost) ? res_.cost - tolerance(res_.cost) : kInf; }
     bool outOfTime() const { return opt_.timeLimit > 0 && secondsSince(start_) > opt_.timeLimit; }
 
-    void offer(const Eigen::VectorXd& x);
+    /// force: polish x even when the budget is spent or x costs more than the incumbent.
+    void offer(const Eigen::VectorXd& x, bool force = false);
     void setNumeratorBounds(NodeBox& box) const;
     void setXBox(NodeBox& box) const;
     void evaluate(Node& node);
@@ -98,18 +100,22 @@ private:
 
 // A candidate point: kept if it is better by the true cost (and within the user's ratio bound),
 // polished first while polishes remain.
-void Search::offer(const Eigen::VectorXd& x) {
+void Search::offer(const Eigen::VectorXd& x, bool force) {
     if (x.size() != P_.d || !x.allFinite())
         return;
     double c = cost(P_, x);
-    if (!(c < res_.cost) || !withinRatio(P_, x, userRho_))
+    // Forced: polished whatever its cost (the root's relaxation minimiser may sit in a better basin than
+    // the incumbent although it costs more itself), or the final polish of the incumbent.
+    if (!(c < res_.cost || force) || !withinRatio(P_, x, userRho_))
         return;
     Eigen::VectorXd best = x;
-    if (opt_.localSolver && res_.polishes < opt_.maxPolishes) {
+    bool polished = false;
+    if (opt_.localSolver && (res_.polishes < opt_.maxPolishes || force)) {
         const Clock::time_point t0 = Clock::now();
         Eigen::VectorXd xp;
         double cp = kInf;
         ++res_.polishes;
+        polished = true;
         if (opt_.localSolver(P_, x, xp, cp) && cp < c && withinRatio(P_, xp, userRho_)) {
             best = xp;
             c = cost(P_, xp);
@@ -119,6 +125,7 @@ void Search::offer(const Eigen::VectorXd& x) {
     if (c < res_.cost) {
         res_.cost = c;
         res_.x = best;
+        bestPolished_ = polished;
     }
 }
 
@@ -185,6 +192,7 @@ void Search::run(const Eigen::VectorXd& x0) {
     const int N = P_.numTerms();
     res_.x = x0;
     res_.cost = cost(P_, x0);
+    bestPolished_ = true;  // the caller's start: polished by the caller if it wanted
     userRho_ = opt_.ratioBound;
     if (!withinRatio(P_, x0, userRho_))
         res_.cost = kInf;  // the start is outside the user's region: not an incumbent
@@ -245,6 +253,8 @@ void Search::run(const Eigen::VectorXd& x0) {
     nodes[0].box = gam.box;
     nodes[0].lb = 0.0;
     evaluate(nodes[0]);
+    if (nodes[0].xr.size() == P_.d)
+        offer(nodes[0].xr, true);
     res_.nodes = 1;
     if (nodes[0].lb >= threshold())
         prunedMin = nodes[0].lb;
@@ -300,6 +310,11 @@ void Search::run(const Eigen::VectorXd& x0) {
             nodes.push_back(std::move(child));
             open.push(static_cast<int>(nodes.size()) - 1);
         }
+    }
+    // The incumbent ends at a local minimum: never above what the local solver alone reaches from it.
+    if (!bestPolished_ && std::isfinite(res_.cost)) {
+        const Eigen::VectorXd xb = res_.x;
+        offer(xb, true);
     }
     double lb = prunedMin;
     // Open boxes: the heap's minimum is the smallest bound among them (pruned-by-threshold ones included).

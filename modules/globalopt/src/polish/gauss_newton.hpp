@@ -1,6 +1,7 @@
-// A native Levenberg–Marquardt polish for small L2_L2 fractional programs (triangulation: d = 3), for
-// when Ipopt's per-call overhead dominates (DESIGN.md §8, issue 3 item 2). Same contract as
-// polishIpopt: never worse than the start, cheirality kept.
+// A native Levenberg–Marquardt polish for small fractional programs (triangulation: d = 3), for when
+// Ipopt's per-call overhead dominates (DESIGN.md §8, issue 3 item 2): Gauss–Newton for L2_L2, and
+// iteratively reweighted least squares for the L1 norms. Same contract as polishIpopt: never worse than
+// the start, cheirality kept.
 #pragma once
 
 #include "polish/ipopt_polish.hpp"
@@ -17,7 +18,10 @@ namespace polish {
 /// tolerance test of PolishOptions holds, SEARCH_DIRECTION_BECOMES_TOO_SMALL when λ grows past 1e16
 /// with no acceptable step (a local minimum to working precision), MAXIMUM_ITERATIONS_EXCEEDED,
 /// INVALID_PROBLEM_DEFINITION for a start with cost +inf.
-/// Throws cv::Exception for bad input (validatePolishInput) and for a program whose norm is not L2_L2.
+/// L2_L1 and L1_L1: the same loop on the weighted residuals of IRLS (weights 1/‖r_i‖ per term, or
+/// 1/|r_ik| per component, recomputed at every accepted point; the weighted sum majorises the cost,
+/// so a Gauss–Newton step on it is a descent direction), every step still judged by the true cost.
+/// Throws cv::Exception for bad input (validatePolishInput).
 PolishResult polishGaussNewton(const bnb::FractionalProgram& p, const Eigen::VectorXd& x0,
                                const PolishOptions& options = {});
 

@@ -74,10 +74,14 @@ bool polishProgram(const Params& params, const bnb::FractionalProgram& program, 
                    Eigen::VectorXd& x, double& cost) {
     if (!params.polish)
         return false;
-    const bool native = program.norm == bnb::Norm::L2_L2 &&
-                        (params.localSolver == LOCAL_AUTO || params.localSolver == LOCAL_NATIVE);
+    // Native (LM / IRLS) by default: Ipopt's fixed cost per call (~4 ms, issue note) is 100–1000× the
+    // native polish on a 3-unknown problem, and both reach the same minima (test_polish.cpp).
+    const bool native = params.localSolver == LOCAL_AUTO || params.localSolver == LOCAL_NATIVE;
+    polish::PolishOptions o;
+    if (program.norm != bnb::Norm::L2_L2)
+        o.maxIterations = 1000;  // IRLS converges linearly where a residual vanishes
     const polish::PolishResult r =
-        native ? polish::polishGaussNewton(program, x0) : polish::polishIpopt(program, x0);
+        native ? polish::polishGaussNewton(program, x0, o) : polish::polishIpopt(program, x0);
     x = r.x;
     cost = r.cost;
     return r.improved;

@@ -36,7 +36,7 @@ enum Status {
 enum LocalSolver {
     LOCAL_AUTO = 0,    ///< the benchmark's choice per problem (see Params::localSolver)
     LOCAL_IPOPT = 1,   ///< Ipopt, exact derivatives, cheirality as inequalities (every norm)
-    LOCAL_NATIVE = 2,  ///< native Levenberg–Marquardt (NORM_L2_L2 only; otherwise Ipopt is used)
+    LOCAL_NATIVE = 2,  ///< native Levenberg–Marquardt (iteratively reweighted for the L1 norms)
 };
 
 /// Options of every global solve. Each comment states the exact test the option enters.
@@ -61,9 +61,9 @@ struct CV_EXPORTS_W_SIMPLE Params {
     /// Refine the incumbent with a local solver (Ipopt) before and during the search. The
     /// certificate does not depend on it; a good incumbent early only makes pruning bite.
     CV_PROP_RW bool polish = true;
-    /// Which local solver polishes (when polish is true): LOCAL_AUTO picks the native
-    /// Levenberg–Marquardt for unconstrained-in-practice small L2_L2 problems (triangulation),
-    /// where Ipopt's fixed per-call cost (~4 ms) would dominate, and Ipopt otherwise.
+    /// Which local solver polishes (when polish is true): LOCAL_AUTO picks the native solver for
+    /// triangulation (3 unknowns), where Ipopt's fixed per-call cost (~4 ms) would dominate, and
+    /// Ipopt for the larger problems.
     CV_PROP_RW int localSolver = LOCAL_AUTO;
     /// Worker threads for batches of independent problems (points of a triangulation, ...).
     /// 0 = cv::getNumThreads(). Valid: ≥ 0.
