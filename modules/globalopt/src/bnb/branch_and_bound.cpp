@@ -81,7 +81,7 @@ private:
     Eigen::VectorXd rootXlo_, rootXhi_;
     RelaxationKind kind_ = RelaxationKind::SECANT;
     NodeRelaxationOptions relOpt_;
-    std::unique_ptr<conic::Solver> solver_;
+    std::unique_ptr<conic::Solver> solver_, obbtSolver_;
     conic::Settings settings_;
     double userRho_ = kInf;
     bool bestPolished_ = false;  ///< the incumbent is a local solver's output (or the caller's start)
@@ -96,7 +96,72 @@ private:
     void setNumeratorBounds(NodeBox& box) const;
     void setXBox(NodeBox& box) const;
     void evaluate(Node& node);
+    bool tighten(Node& node, int rounds);
 };
+
+// OBBT (§4): returns false when the node is proven empty (every point better than the threshold is
+// excluded). Bounds only ever shrink, and only by certified values.
+bool Search::tighten(Node& node, int rounds) {
+    const double thr = threshold();
+    if (!std::isfinite(thr) || set_.rank == 0)
+        return true;
+    for (int round = 0; round < rounds; ++round) {
+        setNumeratorBounds(node.box);
+        NodeRelaxationOptions o = relOpt_;
+        o.objectiveCut = true;
+        o.cutValue = thr;
+        const NodeRelaxation rel = buildNodeRelaxation(P_, node.box, kind_, o);
+        conic::Settings st;
+        st.gapAbsTol = st.gapRelTol = 1e-4;  // valid, not tight, bounds (as in γ-initialisation)
+        if (!obbtSolver_) {
+            obbtSolver_.reset(new conic::Solver(rel.problem, st));
+        } else {
+            obbtSolver_->updateH(rel.problem.h);
+            obbtSolver_->updateGValues(
+                Eigen::Map<const conic::Vector>(rel.problem.G.valuePtr(), rel.problem.G.nonZeros()));
+            obbtSolver_->updateBounds(rel.problem.xlo, rel.problem.xhi);
+        }
+        conic::Vector c = conic::Vector::Zero(rel.problem.numVariables());
+        bool changed = false;
+        for (int k = 0; k < set_.rank; ++k) {
+            const int b = set_.terms[k];
+            const Term& t = P_.terms[b];
+            for (int sgn = 1; sgn >= -1; sgn -= 2) {
+                c.head(P_.d) = sgn * t.a;
+                obbtSolver_->updateC(c);
+                obbtSolver_->solve();
+                const conic::Info& info = obbtSolver_->info();
+                counters_.add(info);
+                ++res_.obbtSolves;
+                if (info.status == conic::Status::PRIMAL_INFEASIBLE && info.infeasibilityCertified)
+                    return false;
+                if (!std::isfinite(info.lowerBound))
+                    continue;
+                if (sgn > 0) {
+                    const double L = info.lowerBound + t.a0 - 4e-16 * (1 + std::abs(info.lowerBound) + std::abs(t.a0));
+                    if (L > node.box.L[b]) {
+                        node.box.L[b] = L;
+                        changed = true;
+                    }
+                } else {
+                    const double U = -info.lowerBound + t.a0 + 4e-16 * (1 + std::abs(info.lowerBound) + std::abs(t.a0));
+                    if (U < node.box.U[b]) {
+                        node.box.U[b] = U;
+                        changed = true;
+                    }
+                }
+                if (!(node.box.L[b] < node.box.U[b]))
+                    return false;
+            }
+        }
+        if (!changed)
+            break;
+        if (!propagateBounds(set_, node.box))
+            return false;
+        setXBox(node.box);
+    }
+    return true;
+}
 
 // A candidate point: kept if it is better by the true cost (and within the user's ratio bound),
 // polished first while polishes remain.
@@ -256,6 +321,12 @@ void Search::run(const Eigen::VectorXd& x0) {
     if (nodes[0].xr.size() == P_.d)
         offer(nodes[0].xr, true);
     res_.nodes = 1;
+    if (opt_.obbtRootRounds > 0 && nodes[0].lb < threshold()) {
+        if (!tighten(nodes[0], opt_.obbtRootRounds))
+            nodes[0].lb = kInf;
+        else
+            evaluate(nodes[0]);
+    }
     if (nodes[0].lb >= threshold())
         prunedMin = nodes[0].lb;
     else
@@ -302,6 +373,8 @@ void Search::run(const Eigen::VectorXd& x0) {
             if (!propagateBounds(set_, child.box))
                 continue;  // proven empty: bound +inf
             setXBox(child.box);
+            if (opt_.obbtChildRounds > 0 && !tighten(child, opt_.obbtChildRounds))
+                continue;  // no point better than the threshold: bound +inf
             evaluate(child);
             if (child.lb >= threshold()) {
                 prunedMin = std::min(prunedMin, child.lb);

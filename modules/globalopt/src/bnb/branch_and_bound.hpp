@@ -37,6 +37,11 @@ struct BnbOptions {
     int maxPolishes = 3;        ///< polishes of improved candidates during the search
     double rankTol = 1e-9;      ///< branching set rank threshold (relative)
     bool warmStart = false;     ///< warm-start each child's SOCP from the last solve
+    /// Optimality-based bound tightening (§4): rounds at the root (when the root does not already
+    /// prune) and on every child — per round, min and max of each branching denominator over the
+    /// relaxation plus the cut "objective ≤ UB − tolerance", then propagation.
+    int obbtRootRounds = 0;
+    int obbtChildRounds = 0;
 };
 
 struct BnbResult {
@@ -45,6 +50,7 @@ struct BnbResult {
     double cost = std::numeric_limits<double>::infinity();  ///< UB
     double lowerBound = -std::numeric_limits<double>::infinity();
     int iterations = 0, nodes = 0, socpSolves = 0, socpIterations = 0, polishes = 0;
+    int obbtSolves = 0;  ///< of socpSolves, those of bound tightening
     int rank = 0;  ///< branched dimensions
     double timeSocp = 0, timePolish = 0, timeInit = 0, timeTotal = 0;
     std::string message;

@@ -51,6 +51,7 @@ public:
     void addEquality(const AffineExpr& row);            ///< row = 0
 
     int numVariables() const { return static_cast<int>(cost_.size()); }
+    double cost(int var) const { return cost_[var]; }
 
     /// The problem (explicit zeros kept, so the pattern does not depend on the numbers) and the
     /// entries that depend on the box.

@@ -198,6 +198,13 @@ NodeRelaxation buildNodeRelaxation(const FractionalProgram& P, const NodeBox& bo
         lay.rPrime[i] = ev.rPrime;
         lay.rSecond[i] = ev.rSecond;
     }
+    if (options.objectiveCut) {  // cutValue − Σ c_j z_j ≥ 0
+        AffineExpr cut;
+        for (int v = 0; v < B.numVariables(); ++v)
+            if (B.cost(v) != 0 || kind == RelaxationKind::LINEAR)
+                cut.add(v, -B.cost(v), true);
+        B.addNonneg(cut.plus(options.cutValue, true));
+    }
     R.problem = B.finish(&R.changing);
     return R;
 }

@@ -50,6 +50,11 @@ struct NodeRelaxationOptions {
     /// ENVELOPE: keep r' and its cone r'·s' ≥ (λ√l)² even when l_i = 0 (fixed pattern for any l).
     /// False drops them (the B&B's usual l = 0, one cone less per term) and then requires l = 0.
     bool lowerCones = true;
+    /// Optimality-based bound tightening (§4): add the objective cut "relaxation objective ≤ cutValue"
+    /// as one more orthant row (coefficients and cutValue marked as varying), so that minimising and
+    /// maximising a denominator over this set bounds it among the points better than the cut.
+    bool objectiveCut = false;
+    double cutValue = 0;
 };
 
 /// Throws cv::Exception naming the argument: sizes, non-finite entries, L_i ≤ 0, L_i ≥ U_i,

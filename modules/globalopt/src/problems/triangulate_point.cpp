@@ -9,6 +9,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 namespace cv {
 namespace globalopt {
@@ -123,6 +125,10 @@ PointSolution triangulatePoint(const std::vector<Matrix34d>& P, const std::vecto
         opt.absTol = params.absTol / tp.costScale;
         opt.maxIterations = params.maxIterations;
         opt.timeLimit = params.timeLimit;
+        if (const char* v = std::getenv("GLOBALOPT_OBBT"))  // measurement hook: "root,child"
+            std::sscanf(v, "%d,%d", &opt.obbtRootRounds, &opt.obbtChildRounds);
+        if (const char* v = std::getenv("GLOBALOPT_RELAX"))  // measurement hook: 0 envelope 1 secant 2 linear
+            opt.autoKind = false, opt.kind = static_cast<bnb::RelaxationKind>(std::atoi(v));
         if (params.maxReprojError > 0)
             opt.ratioBound = params.maxReprojError / tp.residualScale;
         if (params.polish)
