@@ -73,7 +73,7 @@ conic::Problem regionProblem(const FractionalProgram& P, double rho, const Eigen
 
 }  // namespace
 
-XBoxMap makeXBoxMap(const FractionalProgram& P, const BranchingSet& set, double rho) {
+XBoxMap makeXBoxMap(const FractionalProgram& P, const BranchingSet& set, double rho, const Eigen::VectorXd& U) {
     XBoxMap map;
     const int d = P.d, r = set.rank;
     map.rows.resize(d, d);
@@ -85,38 +85,71 @@ XBoxMap makeXBoxMap(const FractionalProgram& P, const BranchingSet& set, double 
     map.fixedLo = Eigen::VectorXd::Constant(d - r, -kInf);
     map.fixedHi = Eigen::VectorXd::Constant(d - r, kInf);
     map.solved.assign(d - r, 1);
-    int filled = r;
-    // Orthonormal basis of the rows so far, to measure what a candidate row adds.
-    auto residualNorm = [&](const Eigen::VectorXd& v, Eigen::VectorXd* rest) {
-        Eigen::VectorXd w = v;
-        if (filled > 0) {
-            const Eigen::HouseholderQR<Eigen::MatrixXd> qr(map.rows.topRows(filled).transpose());
-            const Eigen::MatrixXd Qb = qr.householderQ() * Eigen::MatrixXd::Identity(d, filled);
-            w -= Qb * (Qb.transpose() * w);
-        }
-        if (rest)
-            *rest = w;
-        return w.norm();
+    // Candidates: every numerator row e_ik = E_ik·x + e0_ik with its range on the region, |e_ik| ≤ ρ·g_i
+    // ≤ ρ·U_i (ρ for a convex term, g ≡ 1); each is kept as its residual against the rows chosen so far
+    // (incremental Gram–Schmidt), and the next pick is the one that adds most per unit of range.
+    struct Candidate {
+        Eigen::VectorXd row, rest;
+        double lo, hi;
     };
-    for (const Term& t : P.terms) {
-        if (!t.convex)
+    std::vector<Candidate> cand;
+    for (int i = 0; i < P.numTerms(); ++i) {
+        const Term& t = P.terms[i];
+        const double bound = t.convex ? rho : (U.size() == P.numTerms() ? rho * U[i] : kInf);
+        if (!std::isfinite(bound))
             continue;
-        for (int j = 0; j < t.E.rows() && filled < d; ++j) {
+        for (int j = 0; j < t.E.rows(); ++j) {
             const Eigen::VectorXd row = t.E.row(j).transpose();
-            if (!(residualNorm(row, nullptr) > 1e-6 * row.norm()))
-                continue;
-            map.rows.row(filled) = row.transpose();
-            // |e_j| ≤ ‖e‖ ≤ ρ (L2) or ≤ ‖e‖₁ ≤ ρ (L1_L1), g ≡ 1: e_j = rowᵀx + e0_j.
-            map.fixedLo[filled - r] = down(-rho - t.e0[j]);
-            map.fixedHi[filled - r] = up(rho - t.e0[j]);
-            map.solved[filled - r] = 0;
-            ++filled;
+            if (row.norm() > 0)
+                cand.push_back({row, row, down(-bound - t.e0[j]), up(bound - t.e0[j])});
         }
     }
+    std::vector<Eigen::VectorXd> basis;
+    auto project = [&](const Eigen::VectorXd& q) {
+        for (Candidate& c : cand)
+            c.rest -= q * q.dot(c.rest);
+    };
+    for (int k = 0; k < r; ++k) {
+        Eigen::VectorXd q = map.rows.row(k).transpose();
+        for (const Eigen::VectorXd& b : basis)
+            q -= b * b.dot(q);
+        if (q.norm() > 0) {
+            basis.push_back(q.normalized());
+            project(basis.back());
+        }
+    }
+    int filled = r;
+    while (filled < d) {
+        int best = -1;
+        double bestScore = 0;
+        for (size_t c = 0; c < cand.size(); ++c) {
+            const double rn = cand[c].rest.norm();
+            if (!(rn > 1e-6 * cand[c].row.norm()))
+                continue;
+            const double score = rn / (cand[c].hi - cand[c].lo);
+            if (score > bestScore) {
+                bestScore = score;
+                best = static_cast<int>(c);
+            }
+        }
+        if (best < 0)
+            break;
+        map.rows.row(filled) = cand[best].row.transpose();
+        map.fixedLo[filled - r] = cand[best].lo;
+        map.fixedHi[filled - r] = cand[best].hi;
+        map.solved[filled - r] = 0;
+        basis.push_back(cand[best].rest.normalized());
+        project(basis.back());
+        ++filled;
+    }
+    // What the numerators leave undetermined: an orthonormal complement, whose ranges are solved for.
     for (int c = 0; c < d && filled < d; ++c) {
-        Eigen::VectorXd rest;
-        if (residualNorm(Eigen::VectorXd::Unit(d, c), &rest) > 1e-3) {
-            map.rows.row(filled) = rest.normalized().transpose();
+        Eigen::VectorXd q = Eigen::VectorXd::Unit(d, c);
+        for (const Eigen::VectorXd& b : basis)
+            q -= b * b.dot(q);
+        if (q.norm() > 1e-3) {
+            basis.push_back(q.normalized());
+            map.rows.row(filled) = basis.back().transpose();
             ++filled;
         }
     }
@@ -165,14 +198,9 @@ GammaResult gammaInitialBox(const FractionalProgram& P, const BranchingSet& set,
     const int d = P.d, N = P.numTerms(), r = set.rank;
     if (!(rho > 0) || !std::isfinite(rho))
         CV_Error(Error::StsBadArg, cv::format("rho must be finite and > 0, got %g", rho));
-    XBoxMap& map = res.xmap;
-    map = makeXBoxMap(P, set, rho);
-    if (!map.valid) {
-        res.message = "the branching denominators and their complement are not independent";
-        return res;
-    }
     const double scale = 1.0 + centre.cwiseAbs().maxCoeff();
     NodeBox& box = res.box;
+    XBoxMap& map = res.xmap;
     for (double R = 1e3 * scale; R <= 1e9 * scale; R *= 1e3) {
         const Eigen::VectorXd lo = centre.array() - R, hi = centre.array() + R;
         conic::Problem prob = regionProblem(P, rho, lo, hi);
@@ -183,8 +211,7 @@ GammaResult gammaInitialBox(const FractionalProgram& P, const BranchingSet& set,
         conic::Settings settings;
         settings.gapAbsTol = settings.gapRelTol = 1e-4;
         conic::Solver solver(prob, settings);
-        bool certified = true;
-        // min and max of cᵀx + c0 over region ∩ trial box, certified.
+        // min and max of cᵀx + c0 over region ∩ trial box, certified; false (status set) on failure.
         auto range = [&](const Eigen::VectorXd& c, double c0, double& vmin, double& vmax) -> bool {
             for (int sgn = 1; sgn >= -1; sgn -= 2) {
                 conic::Vector cost = conic::Vector::Zero(prob.numVariables());
@@ -200,7 +227,8 @@ GammaResult gammaInitialBox(const FractionalProgram& P, const BranchingSet& set,
                 }
                 const double lb = info.lowerBound;
                 if (!std::isfinite(lb)) {
-                    certified = false;
+                    res.status = GammaStatus::NUMERICAL;
+                    res.message = "a γ-initialisation bound could not be certified";
                     return false;
                 }
                 if (sgn > 0)
@@ -210,69 +238,64 @@ GammaResult gammaInitialBox(const FractionalProgram& P, const BranchingSet& set,
             }
             return true;
         };
+        // 1. The branching denominators (§5: the branching set only).
         box.L = Eigen::VectorXd::Constant(N, -kInf);
         box.U = Eigen::VectorXd::Constant(N, kInf);
-        for (int k = 0; k < r && certified; ++k) {
+        for (int k = 0; k < r; ++k) {
             const Term& t = P.terms[set.terms[k]];
             if (!range(t.a, t.a0, box.L[set.terms[k]], box.U[set.terms[k]]))
-                break;
+                return res;
+            box.L[set.terms[k]] = std::max(box.L[set.terms[k]], 0.0);
         }
-        if (res.status == GammaStatus::EMPTY)
-            return res;
-        for (int k = 0; k < d - r && certified; ++k)
-            if (map.solved[k] && !range(map.rows.row(r + k).transpose(), 0.0, map.fixedLo[k], map.fixedHi[k]))
-                break;
-        if (res.status == GammaStatus::EMPTY)
-            return res;
-        if (!certified) {
-            res.status = GammaStatus::NUMERICAL;
-            res.message = "a γ-initialisation bound could not be certified";
-            return res;
-        }
-        xBoxFromDenominators(map, set, box.L, box.U, box.xlo, box.xhi);
-        const double margin = 1e-3 * R;
-        bool inside = true;
-        for (int c = 0; c < d; ++c)
-            inside = inside && box.xlo[c] > lo[c] + margin && box.xhi[c] < hi[c] - margin;
-        if (!inside)
-            continue;
-        // The region lies in the trial box (convexity), so the bounds hold on all of it. Intersect
-        // the x-box with the trial box (both hold) and propagate to the other denominators.
-        box.xlo = box.xlo.cwiseMax(lo);
-        box.xhi = box.xhi.cwiseMin(hi);
-        for (int k = 0; k < r; ++k) {
-            const int b = set.terms[k];
-            box.L[b] = std::max(box.L[b], 0.0);
-        }
+        // 2. The others by propagation over the trial box; their own solves where it leaves them
+        //    unbounded or reaching 0.
+        box.xlo = lo;
+        box.xhi = hi;
         if (!propagateBounds(set, box, true)) {
             res.status = GammaStatus::EMPTY;
             res.message = "the γ-region is empty (bounds propagation)";
             return res;
         }
-        // Terms the propagation left unbounded or reaching 0: their own solves (over the same region).
         for (int i = 0; i < N; ++i) {
-            if (P.terms[i].convex || set.positionInB(i) >= 0)
-                continue;
-            if (std::isfinite(box.U[i]) && box.L[i] > 0)
+            if (P.terms[i].convex || set.positionInB(i) >= 0 || (std::isfinite(box.U[i]) && box.L[i] > 0))
                 continue;
             double vmin = 0, vmax = 0;
-            if (!range(P.terms[i].a, P.terms[i].a0, vmin, vmax)) {
-                if (res.status != GammaStatus::EMPTY) {
-                    res.status = GammaStatus::NUMERICAL;
-                    res.message = "a γ-initialisation bound could not be certified";
-                }
+            if (!range(P.terms[i].a, P.terms[i].a0, vmin, vmax))
                 return res;
-            }
             box.L[i] = std::max(box.L[i], vmin);
             box.U[i] = std::min(box.U[i], vmax);
         }
+        // 3. An x-box: the branching rows completed by numerator rows (ranges ±ρ·U_i), and solves for
+        //    any direction they leave open.
+        map = makeXBoxMap(P, set, rho, box.U);
+        if (!map.valid) {
+            res.status = GammaStatus::NUMERICAL;
+            res.message = "no well-conditioned set of rows bounds the unknowns";
+            return res;
+        }
+        for (int k = 0; k < d - r; ++k)
+            if (map.solved[k] && !range(map.rows.row(r + k).transpose(), 0.0, map.fixedLo[k], map.fixedHi[k]))
+                return res;
+        Eigen::VectorXd xlo, xhi;
+        xBoxFromDenominators(map, set, box.L, box.U, xlo, xhi);
+        const double margin = 1e-3 * R;
+        bool inside = true;
+        for (int c = 0; c < d; ++c)
+            inside = inside && xlo[c] > lo[c] + margin && xhi[c] < hi[c] - margin;
+        if (!inside)
+            continue;
+        // Every bound holds on region ∩ trial box and the x-box they imply lies strictly inside the
+        // trial box; the region is convex and contains `centre`, so it lies inside the trial box
+        // altogether and the bounds hold on all of it.
+        box.xlo = xlo.cwiseMax(lo);
+        box.xhi = xhi.cwiseMin(hi);
         for (int i = 0; i < N; ++i) {
             if (P.terms[i].convex) {
                 box.L[i] = box.U[i] = 1.0;
                 continue;
             }
-            // g_i = 0 in the region only at camera i's centre (‖e_i‖ ≤ ρ·g_i forces e_i = 0): a depth
-            // below 1e-9 of the largest is treated as that degenerate point and left out.
+            // g_i = 0 in the region only where e_i = 0 too (‖e_i‖ ≤ ρ·g_i), a degenerate point (a camera
+            // centre): a depth below 1e-9 of the largest is treated as that point and left out.
             box.L[i] = std::max(box.L[i], 1e-9 * box.U[i]);
             if (!(box.U[i] > box.L[i]) || !std::isfinite(box.U[i])) {
                 res.status = GammaStatus::NUMERICAL;

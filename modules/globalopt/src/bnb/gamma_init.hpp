@@ -32,8 +32,8 @@ enum class GammaStatus {
 
 /// The x-box implied by d independent linear forms of x with known ranges: the r branching
 /// denominators (a_bᵀx ∈ [L_b − a0_b, U_b − a0_b], per node) and d − r fixed rows q_kᵀx ∈ [lo_k, hi_k]
-/// — a convex term's numerator rows, whose range |e_k| ≤ ρ holds on the whole γ-region, or, where they
-/// do not complete the rank, directions whose range was solved for. Interval arithmetic on x = Q⁻¹v,
+/// — numerator rows, whose range |e_ik| ≤ ρ·U_i holds on the whole γ-region, or, where they do not
+/// complete the rank, directions whose range was solved for. Interval arithmetic on x = Q⁻¹v,
 /// widened by its rounding.
 struct XBoxMap {
     Eigen::MatrixXd rows;          ///< d×d: the a_B rows first, then the fixed rows
@@ -43,9 +43,11 @@ struct XBoxMap {
     std::vector<char> solved;      ///< d − r: true for a direction whose range needs its own solves
     bool valid = false;
 };
-/// The a_B rows completed to rank d, first by the convex terms' numerator rows (ranges ±ρ − e0_k,
-/// no solve needed) then by an orthonormal complement (solved).
-XBoxMap makeXBoxMap(const FractionalProgram& program, const BranchingSet& set, double rho);
+/// The a_B rows completed to rank d, first by numerator rows (ranges from |e_ik| ≤ ρ·g_i ≤ ρ·U_i, ρ for a
+/// convex term; no solve needed; picked greedily by what each adds per unit of range), then by an
+/// orthonormal complement (solved). U: the denominators' upper bounds (size 0: convex terms only).
+XBoxMap makeXBoxMap(const FractionalProgram& program, const BranchingSet& set, double rho,
+                    const Eigen::VectorXd& U = Eigen::VectorXd());
 void xBoxFromDenominators(const XBoxMap& map, const BranchingSet& set, const Eigen::VectorXd& L,
                           const Eigen::VectorXd& U, Eigen::VectorXd& xlo, Eigen::VectorXd& xhi);
 
