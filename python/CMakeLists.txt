@@ -7,7 +7,9 @@ set(_binding_sources ${CMAKE_CURRENT_SOURCE_DIR}/src/module.cpp
                      ${CMAKE_CURRENT_SOURCE_DIR}/src/errors.cpp
                      ${CMAKE_CURRENT_SOURCE_DIR}/src/convert.cpp
                      ${CMAKE_CURRENT_SOURCE_DIR}/src/params.cpp
-                     ${CMAKE_CURRENT_SOURCE_DIR}/src/triangulation.cpp)
+                     ${CMAKE_CURRENT_SOURCE_DIR}/src/triangulation.cpp
+                     ${CMAKE_CURRENT_SOURCE_DIR}/src/mat_convert.cpp
+                     ${CMAKE_CURRENT_SOURCE_DIR}/src/projection.cpp)
 if(GLOBALOPT_HAVE_CONIC)
     list(APPEND _binding_sources ${CMAKE_CURRENT_SOURCE_DIR}/src/conic.cpp
                                  ${CMAKE_CURRENT_SOURCE_DIR}/src/conic_cbf.cpp)

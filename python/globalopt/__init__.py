@@ -26,6 +26,8 @@ from ._globalopt import (
     error,
 )
 
+from ._globalopt import estimateProjectionGlobal
+from ._projection import findHomographyGlobal
 from ._triangulation import triangulatePoints
 
 if hasattr(_globalopt, "conic"):  # absent only in a build without the solver sources
@@ -37,4 +39,5 @@ __all__ = [
     "STATUS_NUMERICAL_ERROR", "STATUS_INVALID_INPUT",
     "LOCAL_AUTO", "LOCAL_IPOPT", "LOCAL_NATIVE",
     "Params", "Report", "error", "__version__", "triangulatePoints",
+    "estimateProjectionGlobal", "findHomographyGlobal",
 ]

@@ -84,3 +84,10 @@ def triangulatePoints(projMatr1: ArrayLike, projMatr2: ArrayLike, projPoints1: A
 def triangulatePoints(points2d: Sequence[ArrayLike], projectionMatrices: Sequence[ArrayLike],
                       params: Params | None = ..., *,
                       progress: Callable[[int, int], bool] | None = ...) -> tuple[numpy.ndarray, Report]: ...
+
+def estimateProjectionGlobal(src: ArrayLike, dst: ArrayLike,
+                             params: Params | None = ...) -> tuple[numpy.ndarray | None, Report]: ...
+def findHomographyGlobal(srcPoints: ArrayLike, dstPoints: ArrayLike, method: int = ...,
+                         ransacReprojThreshold: float = ..., mask: object = ..., maxIters: int = ...,
+                         confidence: float = ..., params: Params | None = ..., *,
+                         return_report: bool = ...) -> tuple: ...

@@ -9,6 +9,7 @@ PYBIND11_MODULE(_globalopt, m) {
     globalopt_py::bindErrors(m);
     globalopt_py::bindParams(m);
     globalopt_py::bindTriangulation(m);
+    globalopt_py::bindProjection(m);
 #ifdef GLOBALOPT_HAVE_CONIC
     py::module_ conic = m.def_submodule("conic", "The project's interior-point SOCP solver (internal layer)");
     globalopt_py::bindConic(conic);

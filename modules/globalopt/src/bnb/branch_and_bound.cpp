@@ -88,7 +88,11 @@ private:
     double tau_ = kInf;  ///< per-term cost bound used for the numerator bounds u_i
 
     double tolerance(double ub) const { return std::max(opt_.absTol, opt_.relTol * ub); }
-    double threshold() const { return std::isfinite(res_.cost) ? res_.cost - tolerance(res_.cost) : kInf; }
+    // Prune at a hair inside the tolerance, so that a bound equal to the threshold (a box emptied by the
+    // objective cut) still certifies UB − LB ≤ tolerance after rounding.
+    double threshold() const {
+        return std::isfinite(res_.cost) ? res_.cost - (1 - 1e-9) * tolerance(res_.cost) : kInf;
+    }
     bool outOfTime() const { return opt_.timeLimit > 0 && secondsSince(start_) > opt_.timeLimit; }
 
     /// force: polish x even when the budget is spent or x costs more than the incumbent.
@@ -99,8 +103,8 @@ private:
     bool tighten(Node& node, int rounds);
 };
 
-// OBBT (§4): returns false when the node is proven empty (every point better than the threshold is
-// excluded). Bounds only ever shrink, and only by certified values.
+// OBBT (§4): returns false when no point of the node is better than the threshold (the cut's value) —
+// then the threshold is the node's lower bound. Bounds only ever shrink, and only by certified values.
 bool Search::tighten(Node& node, int rounds) {
     const double thr = threshold();
     if (!std::isfinite(thr) || set_.rank == 0)
@@ -322,8 +326,10 @@ void Search::run(const Eigen::VectorXd& x0) {
         offer(nodes[0].xr, true);
     res_.nodes = 1;
     if (opt_.obbtRootRounds > 0 && nodes[0].lb < threshold()) {
+        // Empty under the cut: no point better than the threshold, which is then the bound (not +inf).
+        const double thr = threshold();
         if (!tighten(nodes[0], opt_.obbtRootRounds))
-            nodes[0].lb = kInf;
+            nodes[0].lb = std::max(nodes[0].lb, thr);
         else
             evaluate(nodes[0]);
     }
@@ -373,8 +379,12 @@ void Search::run(const Eigen::VectorXd& x0) {
             if (!propagateBounds(set_, child.box))
                 continue;  // proven empty: bound +inf
             setXBox(child.box);
-            if (opt_.obbtChildRounds > 0 && !tighten(child, opt_.obbtChildRounds))
-                continue;  // no point better than the threshold: bound +inf
+            const double thr = threshold();
+            if (opt_.obbtChildRounds > 0 && !tighten(child, opt_.obbtChildRounds)) {
+                // No point better than the threshold: that is its bound (the cut's, not +inf).
+                prunedMin = std::min(prunedMin, std::max(child.lb, thr));
+                continue;
+            }
             evaluate(child);
             if (child.lb >= threshold()) {
                 prunedMin = std::min(prunedMin, child.lb);

@@ -1,0 +1,145 @@
+// estimateProjectionGlobal and findHomographyGlobal (include/opencv2/globalopt/projection.hpp).
+#include "opencv2/globalopt/projection.hpp"
+
+#include "problems/estimate_projection.hpp"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+
+namespace cv {
+namespace globalopt {
+
+namespace {
+
+// N×k single channel, or N×1 / 1×N with k channels, CV_32F or CV_64F → N×k (Eigen, double).
+Eigen::MatrixXd pointRows(InputArray a, const char* name) {
+    Mat m = a.getMat();
+    if (m.empty())
+        CV_Error(Error::StsBadArg, cv::format("%s is empty", name));
+    if (m.depth() != CV_32F && m.depth() != CV_64F)
+        CV_Error(Error::StsBadArg, cv::format("%s must be CV_32F or CV_64F, got depth %d", name, m.depth()));
+    if (m.channels() > 1) {
+        if (m.dims != 2 || (m.rows != 1 && m.cols != 1))
+            CV_Error(Error::StsBadArg, cv::format("%s: a multi-channel array must be Nx1 or 1xN", name));
+        m = m.reshape(1, static_cast<int>(m.total()));
+    } else if (m.dims != 2) {
+        CV_Error(Error::StsBadArg, cv::format("%s must be NxK, Nx1xK or 1xNxK", name));
+    }
+    Mat d;
+    m.convertTo(d, CV_64F);
+    Eigen::MatrixXd out(d.rows, d.cols);
+    for (int r = 0; r < d.rows; ++r)
+        for (int c = 0; c < d.cols; ++c)
+            out(r, c) = d.at<double>(r, c);
+    return out;
+}
+
+void fill(const problems::ProjectionSolution& s, Report& report) {
+    report = Report();
+    report.status = s.status;
+    report.cost = s.cost;
+    report.lowerBound = s.lowerBound;
+    report.gap = s.cost - s.lowerBound;
+    report.iterations = s.iterations;
+    report.nodes = s.nodes;
+    report.socpSolves = s.socpSolves;
+    report.socpIterations = s.socpIterations;
+    report.timeTotal = s.timeTotal;
+    report.timeSocp = s.timeSocp;
+    report.timePolish = s.timePolish;
+    report.timeInit = s.timeInit;
+    report.message = s.message;
+}
+
+Mat toMat(const Eigen::MatrixXd& H) {
+    Mat out(static_cast<int>(H.rows()), static_cast<int>(H.cols()), CV_64F);
+    for (int r = 0; r < out.rows; ++r)
+        for (int c = 0; c < out.cols; ++c)
+            out.at<double>(r, c) = H(r, c);
+    return out;
+}
+
+}  // namespace
+
+Mat estimateProjectionGlobal(InputArray src, InputArray dst, const Params& params, Report& report) {
+    std::string why;
+    if (!params.isValid(&why))
+        CV_Error(Error::StsBadArg, why);
+    const Eigen::MatrixXd S = pointRows(src, "src"), D = pointRows(dst, "dst");
+    if (S.rows() != D.rows())
+        CV_Error(Error::StsBadArg, cv::format("src and dst must hold the same number of points, got %d and %d",
+                                              int(S.rows()), int(D.rows())));
+    const problems::ProjectionSolution s = problems::estimateProjection(S, D, params);
+    fill(s, report);
+    return s.H.size() ? toMat(s.H) : Mat();
+}
+
+Mat findHomographyGlobal(InputArray srcPoints, InputArray dstPoints, int method, double ransacReprojThreshold,
+                         OutputArray mask, int maxIters, double confidence, const Params& params, Report& report) {
+    std::string why;
+    if (!params.isValid(&why))
+        CV_Error(Error::StsBadArg, why);
+    const Eigen::MatrixXd S = pointRows(srcPoints, "srcPoints"), D = pointRows(dstPoints, "dstPoints");
+    if (S.cols() != 2 || D.cols() != 2)
+        CV_Error(Error::StsBadArg, cv::format("srcPoints and dstPoints must be 2-D points, got %d and %d coordinates",
+                                              int(S.cols()), int(D.cols())));
+    if (S.rows() != D.rows())
+        CV_Error(Error::StsBadArg, cv::format("srcPoints and dstPoints must hold the same number of points, got %d and %d",
+                                              int(S.rows()), int(D.rows())));
+    const int N = static_cast<int>(S.rows());
+    Mat inliers(N, 1, CV_8U, Scalar(1));
+    report = Report();
+    if (method != 0) {
+        Mat s32, d32;
+        srcPoints.getMat().convertTo(s32, CV_32F);
+        dstPoints.getMat().convertTo(d32, CV_32F);
+        const Mat H0 = cv::findHomography(s32.reshape(2, N), d32.reshape(2, N), method, ransacReprojThreshold,
+                                          inliers, maxIters, confidence);
+        if (H0.empty()) {
+            report.message = "cv::findHomography found no model";
+            if (mask.needed())
+                inliers.copyTo(mask);
+            return Mat();
+        }
+    }
+    if (N < 4) {  // cv::findHomography's behaviour for fewer than 4 points
+        report.message = "fewer than 4 points";
+        if (mask.needed())
+            Mat(N, 1, CV_8U, Scalar(0)).copyTo(mask);
+        return Mat();
+    }
+    std::vector<int> use;
+    for (int i = 0; i < N; ++i)
+        if (inliers.at<uchar>(i))
+            use.push_back(i);
+    Eigen::MatrixXd Si(use.size(), 2), Di(use.size(), 2);
+    for (size_t k = 0; k < use.size(); ++k) {
+        Si.row(k) = S.row(use[k]);
+        Di.row(k) = D.row(use[k]);
+    }
+    if (mask.needed())
+        inliers.copyTo(mask);
+    if (use.size() < 4) {
+        report.message = "fewer than 4 inliers";
+        return Mat();
+    }
+    const problems::ProjectionSolution s = problems::estimateProjection(Si, Di, params);
+    fill(s, report);
+    if (!s.H.size())
+        return Mat();
+    Mat H = toMat(s.H);
+    const double h22 = H.at<double>(2, 2);
+    if (std::abs(h22) > 1e-12 * cv::norm(H))
+        H /= h22;
+    return H;
+}
+
+Mat findHomographyGlobal(InputArray srcPoints, InputArray dstPoints, int method, double ransacReprojThreshold,
+                         OutputArray mask, int maxIters, double confidence, const Params& params) {
+    Report report;
+    return findHomographyGlobal(srcPoints, dstPoints, method, ransacReprojThreshold, mask, maxIters, confidence,
+                                params, report);
+}
+
+}  // namespace globalopt
+}  // namespace cv

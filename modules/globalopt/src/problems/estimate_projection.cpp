@@ -1,0 +1,154 @@
+#include "problems/estimate_projection.hpp"
+
+#include "bnb/branch_and_bound.hpp"
+#include "bnb/conic_builder.hpp"
+#include "conic/solver.hpp"
+#include "problems/triangulate_point.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace cv {
+namespace globalopt {
+namespace problems {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+const double kInf = std::numeric_limits<double>::infinity();
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// DESIGN §5's fallback when the DLT puts a point behind: min Σ‖e_j‖ s.t. g_j ≥ 10⁻³ (frame units,
+// where the reference depth is 1). Any finite-cost point it returns is a valid start.
+bool fallbackStart(const bnb::FractionalProgram& P, Eigen::VectorXd& x) {
+    bnb::ConicBuilder B;
+    const int d = P.d;
+    for (int c = 0; c < d; ++c)
+        B.addVariable(-kInf, kInf);
+    for (const bnb::Term& t : P.terms) {
+        const int tv = B.addVariable(0, kInf, 1.0);
+        std::vector<bnb::AffineExpr> cone{bnb::AffineExpr().add(tv, 1.0)};
+        for (int k = 0; k < t.E.rows(); ++k) {
+            bnb::AffineExpr e;
+            for (int c = 0; c < d; ++c)
+                if (t.E(k, c) != 0)
+                    e.add(c, t.E(k, c));
+            cone.push_back(e.plus(t.e0[k]));
+        }
+        B.addSoc(cone);
+        if (!t.convex) {
+            bnb::AffineExpr g;
+            for (int c = 0; c < d; ++c)
+                if (t.a[c] != 0)
+                    g.add(c, t.a[c]);
+            B.addNonneg(g.plus(t.a0 - 1e-3));
+        }
+    }
+    conic::Solution sol;
+    conic::Info info;
+    conic::solve(B.finish(), sol, info);
+    if (sol.x.size() < d)
+        return false;
+    x = sol.x.head(d);
+    return x.allFinite() && std::isfinite(bnb::cost(P, x));
+}
+
+}  // namespace
+
+int minimalPoints(int n, int m) { return ((m + 1) * (n + 1) - 1 + m - 1) / m; }
+
+ProjectionSolution estimateProjection(const Eigen::MatrixXd& src, const Eigen::MatrixXd& dst, const Params& params) {
+    const Clock::time_point start = Clock::now();
+    ProjectionSolution out;
+    const ProjectionFrame f = makeProjectionFrame(src, dst);
+    const int need = minimalPoints(f.n, f.m);
+    if (src.rows() < need)
+        CV_Error(Error::StsBadArg, cv::format("src must hold at least %d points for a P^%d → P^%d map, got %d", need,
+                                              f.n, f.m, int(src.rows())));
+    const bnb::Norm norm = static_cast<bnb::Norm>(params.norm);
+    auto done = [&]() -> ProjectionSolution {
+        out.timeTotal = since(start);
+        return out;
+    };
+    int nullity = 0;
+    const Eigen::MatrixXd Hd = frameDLT(f, &nullity);
+    if (nullity > 1) {
+        out.message = cv::format("degenerate configuration: the correspondences leave a %d-dimensional family of "
+                                 "maps (e.g. collinear points for a homography, coplanar points for a 3x4 camera)",
+                                 nullity);
+        return done();
+    }
+    const bnb::FractionalProgram unit = frameProgram(f, norm);
+    Eigen::VectorXd x;
+    bool ok = false;
+    if (Hd(f.m, f.n) > 0) {
+        x.resize(f.numUnknowns());
+        for (int r = 0, k = 0; r <= f.m; ++r)
+            for (int c = 0; c <= f.n; ++c)
+                if (!(r == f.m && c == f.n))
+                    x[k++] = Hd(r, c) / Hd(f.m, f.n);
+        ok = std::isfinite(bnb::cost(unit, x));
+    }
+    if (!ok && !fallbackStart(unit, x)) {
+        out.status = STATUS_NUMERICAL_ERROR;
+        out.message = "no start with every point at a positive depth (DLT and its SOCP fallback)";
+        return done();
+    }
+    out.startCost = callerCost(f, norm, x);
+    const Clock::time_point tPolish = Clock::now();
+    Eigen::VectorXd xp;
+    double cp = kInf;
+    if (polishProgram(params, unit, x, xp, cp))
+        x = xp;
+    out.timePolish = since(tPolish);
+    out.localCost = callerCost(f, norm, x);
+    const ProjectionProgram pp = buildProjectionProgram(f, norm, x);
+    out.timeInit = since(start) - out.timePolish;
+
+    bnb::BnbOptions opt;
+    opt.relTol = params.relTol;
+    opt.absTol = params.absTol / pp.costScale;
+    opt.maxIterations = params.maxIterations;
+    opt.timeLimit = params.timeLimit;
+    opt.obbtRootRounds = 2;  // DESIGN §4: what makes projections fast
+    opt.obbtChildRounds = 1;
+    if (const char* v = std::getenv("GLOBALOPT_OBBT"))  // measurement hook: "root,child"
+        std::sscanf(v, "%d,%d", &opt.obbtRootRounds, &opt.obbtChildRounds);
+    if (const char* v = std::getenv("GLOBALOPT_RELAX"))  // measurement hook: 0 envelope 1 secant 2 linear
+        opt.autoKind = false, opt.kind = static_cast<bnb::RelaxationKind>(std::atoi(v));
+    if (params.maxReprojError > 0)  // ‖r‖ ≤ γ px  ⇔  ‖e‖/g ≤ γ·targetScale/residualScale
+        opt.ratioBound = params.maxReprojError * f.targetScale / pp.residualScale;
+    if (params.polish)
+        opt.localSolver = [&params](const bnb::FractionalProgram& p, const Eigen::VectorXd& x0, Eigen::VectorXd& xo,
+                                    double& c) { return polishProgram(params, p, x0, xo, c); };
+    const bnb::BnbResult r = bnb::branchAndBound(pp.program, pp.xIncumbent, opt);
+    out.status = r.status;
+    out.message = r.message;
+    out.iterations = r.iterations;
+    out.nodes = r.nodes;
+    out.socpSolves = r.socpSolves;
+    out.socpIterations = r.socpIterations;
+    out.timeSocp = r.timeSocp;
+    out.timePolish += r.timePolish;
+    out.timeInit += r.timeInit;
+    if (std::isfinite(r.cost)) {
+        out.H = callerMatrix(f, r.x);
+        out.cost = callerCost(f, norm, r.x);
+    }
+    out.lowerBound = r.lowerBound == kInf ? kInf : r.lowerBound * pp.costScale;
+    if (std::isfinite(out.cost) && out.lowerBound > out.cost)
+        out.lowerBound = out.cost;
+    if (out.status == STATUS_OPTIMAL &&
+        !(out.cost - out.lowerBound <= std::max(params.absTol, params.relTol * out.cost) * (1 + 1e-9)))
+        out.status = STATUS_NUMERICAL_ERROR;
+    return done();
+}
+
+}  // namespace problems
+}  // namespace globalopt
+}  // namespace cv
