@@ -27,7 +27,7 @@ from ._globalopt import (
 )
 
 from ._globalopt import estimateProjectionGlobal
-from ._projection import findHomographyGlobal
+from ._projection import findHomographyGlobal, solvePnPGlobal
 from ._triangulation import triangulatePoints
 
 if hasattr(_globalopt, "conic"):  # absent only in a build without the solver sources
@@ -39,5 +39,5 @@ __all__ = [
     "STATUS_NUMERICAL_ERROR", "STATUS_INVALID_INPUT",
     "LOCAL_AUTO", "LOCAL_IPOPT", "LOCAL_NATIVE",
     "Params", "Report", "error", "__version__", "triangulatePoints",
-    "estimateProjectionGlobal", "findHomographyGlobal",
+    "estimateProjectionGlobal", "findHomographyGlobal", "solvePnPGlobal",
 ]

@@ -91,3 +91,7 @@ def findHomographyGlobal(srcPoints: ArrayLike, dstPoints: ArrayLike, method: int
                          ransacReprojThreshold: float = ..., mask: object = ..., maxIters: int = ...,
                          confidence: float = ..., params: Params | None = ..., *,
                          return_report: bool = ...) -> tuple: ...
+def solvePnPGlobal(objectPoints: ArrayLike, imagePoints: ArrayLike, cameraMatrix: ArrayLike,
+                   distCoeffs: ArrayLike | None = ..., rvec: object = ..., tvec: object = ...,
+                   useExtrinsicGuess: bool = ..., params: Params | None = ..., *,
+                   return_report: bool = ...) -> tuple: ...

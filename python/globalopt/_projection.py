@@ -16,3 +16,17 @@ def findHomographyGlobal(srcPoints, dstPoints, method=0, ransacReprojThreshold=3
     H, m, report = _globalopt._find_homography_global(srcPoints, dstPoints, method, ransacReprojThreshold,
                                                       maxIters, confidence, params)
     return (H, m, report) if return_report else (H, m)
+
+
+def solvePnPGlobal(objectPoints, imagePoints, cameraMatrix, distCoeffs=None, rvec=None, tvec=None,
+                   useExtrinsicGuess=False, params=None, *, return_report=False):
+    """``ok, rvec, tvec = solvePnPGlobal(objectPoints, imagePoints, cameraMatrix, distCoeffs)``.
+
+    As ``cv2.solvePnP`` (rvec/tvec 3x1 float64, Rodrigues), with the pose that minimises the sum of
+    squared pixel errors certified globally optimal (``params.norm`` must be NORM_L2_L2). Distortion is
+    removed from the image points first; residuals are pixels of the undistorted image. ``rvec``,
+    ``tvec`` and ``useExtrinsicGuess`` are accepted for cv2 compatibility and ignored (the search is
+    global). ``return_report=True`` returns ``(ok, rvec, tvec, report)``.
+    """
+    ok, r, t, report = _globalopt._solve_pnp_global(objectPoints, imagePoints, cameraMatrix, distCoeffs, params)
+    return (ok, r, t, report) if return_report else (ok, r, t)

@@ -3,6 +3,7 @@
 #include "bindings.hpp"
 #include "mat_convert.hpp"
 
+#include "opencv2/globalopt/pnp.hpp"
 #include "opencv2/globalopt/projection.hpp"
 
 #include <pybind11/stl.h>
@@ -46,6 +47,26 @@ void bindProjection(py::module_& m) {
         },
         py::arg("srcPoints"), py::arg("dstPoints"), py::arg("method") = 0, py::arg("ransacReprojThreshold") = 3.0,
         py::arg("maxIters") = 2000, py::arg("confidence") = 0.995, py::arg("params") = py::none());
+    m.def(
+        "_solve_pnp_global",
+        [](const py::handle& obj, const py::handle& img, const py::handle& K, const py::object& dist,
+           const py::object& params) {
+            const cv::Mat o = toMat(obj, "objectPoints"), i = toMat(img, "imagePoints"), k = toMat(K, "cameraMatrix");
+            const cv::Mat d = dist.is_none() ? cv::Mat() : toMat(dist, "distCoeffs");
+            const cv::globalopt::Params p = params.is_none() ? cv::globalopt::Params() : py::cast<cv::globalopt::Params>(params);
+            cv::globalopt::Report report;
+            cv::Mat rvec, tvec;
+            bool ok = false;
+            {
+                py::gil_scoped_release release;
+                ok = cv::globalopt::solvePnPGlobal(o, i, k, d, rvec, tvec, p, report);
+            }
+            py::object r = rvec.empty() ? py::object(py::none()) : py::object(matToNumpy(rvec));
+            py::object t = tvec.empty() ? py::object(py::none()) : py::object(matToNumpy(tvec));
+            return py::make_tuple(ok, r, t, report);
+        },
+        py::arg("objectPoints"), py::arg("imagePoints"), py::arg("cameraMatrix"), py::arg("distCoeffs") = py::none(),
+        py::arg("params") = py::none());
 }
 
 }  // namespace globalopt_py

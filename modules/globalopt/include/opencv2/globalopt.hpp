@@ -3,6 +3,7 @@
 #define OPENCV_GLOBALOPT_HPP
 
 #include "opencv2/globalopt/params.hpp"
+#include "opencv2/globalopt/pnp.hpp"
 #include "opencv2/globalopt/projection.hpp"
 #include "opencv2/globalopt/triangulation.hpp"
 

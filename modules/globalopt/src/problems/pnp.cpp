@@ -1,0 +1,565 @@
+// The pose B&B of DESIGN.md §6. Frame: object points centred (Y_j = R·X_j, t the centroid in the
+// camera frame), lengths divided by the start's centroid depth, residuals in units of the start's
+// γ = √UB — every number the SOCPs see is O(1). A node is an angle-axis box w0 ± h (per axis) and a
+// depth interval [Tlo, Thi] on t₃; its SOCP relaxes every pose in it with cost ≤ UB (see nodeProblem).
+#include "problems/pnp.hpp"
+
+#include "bnb/conic_builder.hpp"
+#include "conic/solver.hpp"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/core/eigen.hpp>
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <queue>
+#include <vector>
+
+namespace cv {
+namespace globalopt {
+namespace problems {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using bnb::AffineExpr;
+const double kInf = std::numeric_limits<double>::infinity();
+const double kPi = 3.14159265358979323846;
+const double kInvSqrt2 = 0.70710678118654752440;
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+    Eigen::Matrix3d S;
+    S << 0, -v[2], v[1], v[2], 0, -v[0], -v[1], v[0], 0;
+    return S;
+}
+
+Eigen::Matrix3d expSO3(const Eigen::Vector3d& w) {
+    cv::Mat R;
+    cv::Rodrigues(cv::Vec3d(w[0], w[1], w[2]), R);
+    Eigen::Matrix3d E;
+    cv::cv2eigen(R, E);
+    return E;
+}
+
+// h(a) = √((a − sin a)² + (1 − cos a)²): ‖exp[d]X − X − d×X‖ ≤ ‖X‖·h(‖d‖) (DESIGN §6).
+double remainder(double a) { return std::hypot(a - std::sin(a), 1 - std::cos(a)); }
+
+struct Data {
+    Eigen::Matrix3Xd X;  ///< centred, scaled object points
+    Eigen::Matrix2Xd m;  ///< normalised image points
+    Eigen::VectorXd r;   ///< ‖X_j‖
+    Eigen::Matrix2d A;   ///< pixels per normalised unit
+    int N = 0;
+};
+
+// Σ‖A(p_j − m_j)‖², p_j the projection of R·X_j + t; +inf if a depth is ≤ 0.
+double poseCost(const Data& D, const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
+    double c = 0;
+    for (int j = 0; j < D.N; ++j) {
+        const Eigen::Vector3d p = R * D.X.col(j) + t;
+        if (!(p[2] > 0))
+            return kInf;
+        c += (D.A * (p.head<2>() / p[2] - D.m.col(j))).squaredNorm();
+    }
+    return c;
+}
+
+// Levenberg–Marquardt on (ω, t), R ← exp[ω]·R; depths kept positive; never worse than the start.
+void polishPose(const Data& D, Eigen::Matrix3d& R, Eigen::Vector3d& t, double& cost, int maxIt = 50) {
+    double lambda = 1e-3;
+    Eigen::Matrix<double, 6, 6> JtJ;
+    Eigen::Matrix<double, 6, 1> Jtr;
+    for (int it = 0; it < maxIt; ++it) {
+        JtJ.setZero();
+        Jtr.setZero();
+        for (int j = 0; j < D.N; ++j) {
+            const Eigen::Vector3d Y = R * D.X.col(j), p = Y + t;
+            Eigen::Matrix<double, 2, 3> dp;
+            dp << 1 / p[2], 0, -p[0] / (p[2] * p[2]), 0, 1 / p[2], -p[1] / (p[2] * p[2]);
+            Eigen::Matrix<double, 3, 6> dq;
+            dq.leftCols<3>() = -skew(Y);
+            dq.rightCols<3>().setIdentity();
+            const Eigen::Matrix<double, 2, 6> J = D.A * dp * dq;
+            const Eigen::Vector2d res = D.A * (p.head<2>() / p[2] - D.m.col(j));
+            JtJ += J.transpose() * J;
+            Jtr += J.transpose() * res;
+        }
+        if (Jtr.lpNorm<Eigen::Infinity>() <= 1e-12 * (1 + cost))
+            break;
+        bool accepted = false;
+        while (lambda < 1e12) {
+            Eigen::Matrix<double, 6, 6> M = JtJ;
+            for (int k = 0; k < 6; ++k)
+                M(k, k) += lambda * std::max(JtJ(k, k), 1e-12);
+            const Eigen::Matrix<double, 6, 1> delta = M.ldlt().solve(-Jtr);
+            const Eigen::Matrix3d R2 = expSO3(delta.head<3>()) * R;
+            const Eigen::Vector3d t2 = t + delta.tail<3>();
+            const double c2 = poseCost(D, R2, t2);
+            if (c2 < cost) {
+                const double gain = cost - c2;
+                R = R2;
+                t = t2;
+                cost = c2;
+                lambda = std::max(lambda / 10, 1e-12);
+                accepted = true;
+                if (gain <= 1e-14 * (1 + cost))
+                    return;
+                break;
+            }
+            lambda *= 10;
+        }
+        if (!accepted)
+            return;
+    }
+}
+
+Eigen::Matrix3d kabsch(const Eigen::Matrix3Xd& X, const Eigen::Matrix3Xd& Y) {
+    const Eigen::Matrix3d M = Y * X.transpose();
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
+    if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0)
+        S(2, 2) = -1;
+    return svd.matrixU() * S * svd.matrixV().transpose();
+}
+
+struct Node {
+    Eigen::Vector3d w0, h;
+    double Tlo = 0, Thi = 0, lb = 0;
+    Eigen::Vector3d tStar = Eigen::Vector3d::Zero();
+    bool hasStar = false;
+};
+
+struct NodeOrder {
+    const std::vector<Node>* nodes;
+    bool operator()(int a, int b) const { return (*nodes)[a].lb > (*nodes)[b].lb; }
+};
+
+class PoseSearch {
+public:
+    PoseSearch(const Data& D, const Params& p, double gamma, PoseSolution& out) : D_(D), p_(p), gamma_(gamma), out_(out) {}
+    void run(const Eigen::Matrix3d& R0, const Eigen::Vector3d& t0, double ub);
+
+private:
+    const Data& D_;
+    const Params& p_;
+    const double gamma_;  ///< residual unit (px)
+    PoseSolution& out_;
+    Eigen::Vector3d tlo_, thi_;  ///< root box of t (t₃ from the depth solves, t₁₂ from the cut)
+    std::unique_ptr<conic::Solver> solver_;
+    int polishes_ = 0;
+    Clock::time_point start_ = Clock::now();
+
+    double tau() const { return out_.cost / (gamma_ * gamma_); }  ///< UB in γ units
+    double tolerance() const { return std::max(p_.absTol, p_.relTol * out_.cost); }
+    double threshold() const { return out_.cost - (1 - 1e-9) * tolerance(); }
+
+    conic::Problem nodeProblem(const Node& node, bool* empty) const;
+    void offer(const Eigen::Matrix3d& R, const Eigen::Vector3d& t);
+    bool depthRange(double& Tlo, double& Thi);
+    void evaluate(Node& node);
+};
+
+// e_j = A·[(Y_j + t)₁₂ − m_j·(Y_j + t)₃]/γ: row k of the 2-vector, as an affine expression of (t, Y_j).
+AffineExpr residualRow(const Data& D, int j, int k, int tVar, int yVar, double gamma) {
+    AffineExpr e;
+    const Eigen::Vector2d m = D.m.col(j);
+    // A·[q₁, q₂] with q_c = (Y+t)_c − m_c·(Y+t)₃
+    const double a1 = D.A(k, 0) / gamma, a2 = D.A(k, 1) / gamma;
+    const double a3 = -(D.A(k, 0) * m[0] + D.A(k, 1) * m[1]) / gamma;
+    e.add(tVar + 0, a1).add(tVar + 1, a2).add(tVar + 2, a3);
+    e.add(yVar + 0, a1).add(yVar + 1, a2).add(yVar + 2, a3);
+    return e;
+}
+
+// The relaxation of a node: every pose (exp[w], t), w ∈ w0 ± h, t₃ ∈ [Tlo, Thi], with every term ≤ UB,
+// maps to a feasible point (Y_j = R·X_j) of it, so its optimum bounds their cost from below:
+//   ‖Y_j‖ ≤ r_j, â_jᵀY_j ≥ r_j cos θ (the cap hull: ∠(R·X_j, R0·X_j) ≤ ‖w − w0‖ ≤ θ, Hartley–Kahl),
+//   Y_j₃ within the cap's exact z-range, ‖d‖ ≤ θ, ‖Y_j − R0X_j + R0[X_j]ₓd‖ ≤ r_j·h(θ) (R = R0·exp[d]),
+//   g_j = Y_j₃ + t₃ ∈ [max(Tlo + zlo_j, 0), Thi + zhi_j], the cut ‖e_j‖ ≤ √τ·g_j, and the secant bound
+//   ρ_j·((U + L)g_j − UL) ≥ ‖e_j‖² with cost Σρ_j (§3; ρ_j ≤ ‖e_j‖²/g_j² ≤ τ by the cut).
+// Every variable has finite bounds (certificate). The pattern depends on N only.
+conic::Problem PoseSearch::nodeProblem(const Node& node, bool* empty) const {
+    *empty = false;
+    const double theta = std::min(node.h.norm(), kPi), ht = remainder(theta), cth = std::cos(theta);
+    const double ta = tau(), cut = std::sqrt(ta);
+    const Eigen::Matrix3d R0 = expSO3(node.w0);
+    bnb::ConicBuilder B;
+    const int tv = 0;
+    for (int k = 0; k < 3; ++k) {
+        const double lo = k == 2 ? node.Tlo : tlo_[k], hi = k == 2 ? node.Thi : thi_[k];
+        B.addVariable(lo, hi);
+    }
+    for (int k = 0; k < 3; ++k) {
+        B.addNonneg(AffineExpr().add(tv + k, 1.0).plus(-(k == 2 ? node.Tlo : tlo_[k])));
+        B.addNonneg(AffineExpr().add(tv + k, -1.0).plus(k == 2 ? node.Thi : thi_[k]));
+    }
+    const int dv = 3;
+    for (int k = 0; k < 3; ++k)
+        B.addVariable(-theta, theta);
+    for (int k = 0; k < 3; ++k) {
+        B.addNonneg(AffineExpr().add(dv + k, 1.0).plus(theta));
+        B.addNonneg(AffineExpr().add(dv + k, -1.0).plus(theta));
+    }
+    B.addSoc({AffineExpr().plus(theta), AffineExpr().add(dv, 1.0), AffineExpr().add(dv + 1, 1.0),
+              AffineExpr().add(dv + 2, 1.0)});
+    for (int j = 0; j < D_.N; ++j) {
+        const double r = D_.r[j];
+        const Eigen::Vector3d RX = R0 * D_.X.col(j);
+        const Eigen::Vector3d ahat = r > 0 ? Eigen::Vector3d(RX / r) : Eigen::Vector3d::UnitZ();
+        const double alpha = std::acos(std::max(-1.0, std::min(1.0, ahat[2])));
+        const double zlo = r * std::cos(std::min(kPi, alpha + theta)), zhi = r * std::cos(std::max(0.0, alpha - theta));
+        double L = std::max(node.Tlo + zlo, 0.0), U = node.Thi + zhi;
+        if (!(U > 0)) {  // this point is behind the camera for every pose of the node
+            *empty = true;
+            U = 1.0;
+        }
+        if (!(U > L))
+            U = L + 1e-12 * (1 + std::abs(L));
+        const int yv = B.addVariable(-r, r);
+        B.addVariable(-r, r);
+        B.addVariable(-r, r);
+        const int rho = B.addVariable(0.0, ta * (1 + 1e-12) + 1e-14, 1.0);
+        for (int k = 0; k < 3; ++k) {
+            B.addNonneg(AffineExpr().add(yv + k, 1.0).plus(r));
+            B.addNonneg(AffineExpr().add(yv + k, -1.0).plus(r));
+        }
+        B.addNonneg(AffineExpr().add(rho, 1.0));
+        B.addNonneg(AffineExpr().add(rho, -1.0).plus(ta * (1 + 1e-12) + 1e-14));
+        B.addNonneg(AffineExpr().add(yv, ahat[0]).add(yv + 1, ahat[1]).add(yv + 2, ahat[2]).plus(-r * cth));
+        B.addNonneg(AffineExpr().add(yv + 2, 1.0).plus(-zlo));
+        B.addNonneg(AffineExpr().add(yv + 2, -1.0).plus(zhi));
+        B.addNonneg(AffineExpr().add(yv + 2, 1.0).add(tv + 2, 1.0).plus(-L));
+        B.addNonneg(AffineExpr().add(yv + 2, -1.0).add(tv + 2, -1.0).plus(U));
+        B.addSoc({AffineExpr().plus(r), AffineExpr().add(yv, 1.0), AffineExpr().add(yv + 1, 1.0),
+                  AffineExpr().add(yv + 2, 1.0)});
+        // Y − R0X + R0[X]ₓd
+        const Eigen::Matrix3d M = R0 * skew(D_.X.col(j));
+        std::vector<AffineExpr> lin{AffineExpr().plus(r * ht)};
+        for (int k = 0; k < 3; ++k)
+            lin.push_back(AffineExpr().add(yv + k, 1.0).add(dv, M(k, 0)).add(dv + 1, M(k, 1)).add(dv + 2, M(k, 2)).plus(-RX[k]));
+        B.addSoc(lin);
+        const AffineExpr e1 = residualRow(D_, j, 0, tv, yv, gamma_), e2 = residualRow(D_, j, 1, tv, yv, gamma_);
+        B.addSoc({AffineExpr().add(yv + 2, cut).add(tv + 2, cut), e1, e2});
+        B.addRsoc({AffineExpr().add(rho, kInvSqrt2),
+                   AffineExpr().add(yv + 2, (U + L) * kInvSqrt2).add(tv + 2, (U + L) * kInvSqrt2).plus(-U * L * kInvSqrt2),
+                   e1, e2});
+    }
+    return B.finish();
+}
+
+void PoseSearch::offer(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
+    double c = poseCost(D_, R, t);
+    if (!std::isfinite(c))
+        return;
+    Eigen::Matrix3d Rp = R;
+    Eigen::Vector3d tp = t;
+    if (c < out_.cost * 1.5 && polishes_ < 20) {
+        ++polishes_;
+        const Clock::time_point t0 = Clock::now();
+        polishPose(D_, Rp, tp, c);
+        out_.timePolish += since(t0);
+    }
+    if (c < out_.cost) {
+        out_.cost = c;
+        out_.R = Rp;
+        out_.t = tp;
+    }
+}
+
+void PoseSearch::evaluate(Node& node) {
+    bool empty = false;
+    const conic::Problem prob = nodeProblem(node, &empty);
+    node.hasStar = false;
+    if (empty) {
+        node.lb = kInf;
+        return;
+    }
+    conic::Settings st;
+    st.earlyExitBound = threshold() / (gamma_ * gamma_);
+    if (!solver_) {
+        solver_.reset(new conic::Solver(prob, st));
+    } else {
+        solver_->updateC(prob.c);
+        solver_->updateH(prob.h);
+        solver_->updateGValues(Eigen::Map<const conic::Vector>(prob.G.valuePtr(), prob.G.nonZeros()));
+        solver_->updateBounds(prob.xlo, prob.xhi);
+        solver_->setSettings(st);
+    }
+    solver_->solve();
+    const conic::Info& info = solver_->info();
+    ++out_.socpSolves;
+    out_.socpIterations += info.iterations;
+    out_.timeSocp += info.timeTotal + info.timeSetup;
+    if (info.status == conic::Status::PRIMAL_INFEASIBLE && info.infeasibilityCertified) {
+        node.lb = kInf;
+        return;
+    }
+    if (std::isfinite(info.lowerBound) || info.lowerBound == kInf)
+        node.lb = std::max(node.lb, info.lowerBound * gamma_ * gamma_);
+    if (info.status == conic::Status::OPTIMAL || info.status == conic::Status::EARLY_EXIT ||
+        info.status == conic::Status::MAX_ITERATIONS) {
+        const conic::Vector& z = solver_->solution().x;
+        if (!z.allFinite())
+            return;
+        node.tStar = z.head<3>();
+        node.hasStar = true;
+        Eigen::Matrix3Xd Y(3, D_.N);
+        for (int j = 0; j < D_.N; ++j)
+            Y.col(j) = z.segment<3>(6 + 4 * j);
+        offer(kabsch(D_.X, Y), node.tStar);
+        offer(expSO3(node.w0), node.tStar);
+    }
+}
+
+// Root range of t₃ (and a box on t₁₂): min/max t₃ over {‖Y_j‖ ≤ r_j, ‖e_j‖ ≤ √τ·g_j} — every pose with
+// every term ≤ UB is in it — with t₁₂ in a trial box; certified, and kept only when the t₁₂-box the cut
+// then implies lies strictly inside the trial box (the set is convex and contains the start: as in
+// γ-initialisation, it then lies inside the trial box altogether).
+bool PoseSearch::depthRange(double& Tlo, double& Thi) {
+    const double cut = std::sqrt(tau());
+    const Eigen::Vector3d tc = out_.t;
+    for (double Rb = 1e3 * (1 + tc.norm()); Rb <= 1e9 * (1 + tc.norm()); Rb *= 1e3) {
+        bnb::ConicBuilder B;
+        for (int k = 0; k < 3; ++k) {
+            const double lo = k == 2 ? -D_.r.maxCoeff() : tc[k] - Rb, hi = tc[k] + Rb;
+            B.addVariable(lo, hi);
+            B.addNonneg(AffineExpr().add(k, 1.0).plus(-lo));
+            B.addNonneg(AffineExpr().add(k, -1.0).plus(hi));
+        }
+        for (int j = 0; j < D_.N; ++j) {
+            const double r = D_.r[j];
+            const int yv = B.addVariable(-r, r);
+            B.addVariable(-r, r);
+            B.addVariable(-r, r);
+            for (int k = 0; k < 3; ++k) {
+                B.addNonneg(AffineExpr().add(yv + k, 1.0).plus(r));
+                B.addNonneg(AffineExpr().add(yv + k, -1.0).plus(r));
+            }
+            B.addSoc({AffineExpr().plus(r), AffineExpr().add(yv, 1.0), AffineExpr().add(yv + 1, 1.0),
+                      AffineExpr().add(yv + 2, 1.0)});
+            B.addSoc({AffineExpr().add(yv + 2, cut).add(2, cut), residualRow(D_, j, 0, 0, yv, gamma_),
+                      residualRow(D_, j, 1, 0, yv, gamma_)});
+        }
+        const conic::Problem prob = B.finish();
+        conic::Settings st;
+        st.gapAbsTol = st.gapRelTol = 1e-6;
+        conic::Solver solver(prob, st);
+        double v[2];
+        for (int s = 0; s < 2; ++s) {
+            conic::Vector c = conic::Vector::Zero(prob.numVariables());
+            c[2] = s == 0 ? 1.0 : -1.0;
+            solver.updateC(c);
+            solver.solve();
+            ++out_.socpSolves;
+            out_.socpIterations += solver.info().iterations;
+            out_.timeSocp += solver.info().timeTotal + solver.info().timeSetup;
+            if (!std::isfinite(solver.info().lowerBound))
+                return false;
+            v[s] = s == 0 ? solver.info().lowerBound : -solver.info().lowerBound;
+        }
+        Tlo = v[0] - 1e-12 * (1 + std::abs(v[0]));
+        Thi = v[1] + 1e-12 * (1 + std::abs(v[1]));
+        // t₁₂ from any one point's cut: q = (Y+t)₁₂ − m·g with ‖A q‖ ≤ γ·√τ·g, g ∈ [0, Thi + r_j].
+        const Eigen::Matrix2d Ainv = D_.A.inverse();
+        tlo_ = Eigen::Vector3d::Constant(-kInf);
+        thi_ = Eigen::Vector3d::Constant(kInf);
+        for (int j = 0; j < D_.N; ++j) {
+            const double gmax = Thi + D_.r[j];
+            for (int k = 0; k < 2; ++k) {
+                const double qmax = Ainv.row(k).norm() * gamma_ * cut * gmax;
+                const double mg0 = std::min(0.0, D_.m(k, j) * gmax), mg1 = std::max(0.0, D_.m(k, j) * gmax);
+                const double lo = mg0 - qmax - D_.r[j], hi = mg1 + qmax + D_.r[j];
+                tlo_[k] = std::max(tlo_[k], lo - 1e-12 * (1 + std::abs(lo)));
+                thi_[k] = std::min(thi_[k], hi + 1e-12 * (1 + std::abs(hi)));
+            }
+        }
+        tlo_[2] = Tlo;
+        thi_[2] = Thi;
+        const double margin = 1e-3 * Rb;
+        if (tlo_[0] > tc[0] - Rb + margin && thi_[0] < tc[0] + Rb - margin && tlo_[1] > tc[1] - Rb + margin &&
+            thi_[1] < tc[1] + Rb - margin && Thi < tc[2] + Rb - margin)
+            return true;
+    }
+    return false;
+}
+
+void PoseSearch::run(const Eigen::Matrix3d& R0, const Eigen::Vector3d& t0, double ub) {
+    out_.R = R0;
+    out_.t = t0;
+    out_.cost = ub;
+    auto finish = [&](Status s, double lb, const std::string& msg) {
+        out_.status = s;
+        out_.lowerBound = std::min(lb, out_.cost);
+        out_.message = msg;
+    };
+    if (out_.cost <= tolerance())
+        return finish(STATUS_OPTIMAL, 0.0, "the start is optimal (cost within tolerance of 0)");
+    double Tlo = 0, Thi = 0;
+    const Clock::time_point t0c = Clock::now();
+    if (!depthRange(Tlo, Thi))
+        return finish(STATUS_NUMERICAL_ERROR, 0.0, "no certified range for the depth of the centroid");
+    out_.timeInit += since(t0c);
+
+    std::vector<Node> nodes;
+    NodeOrder order{&nodes};
+    std::priority_queue<int, std::vector<int>, NodeOrder> open(order);
+    double prunedMin = kInf;
+    // 4³ boxes over [−π, π]³, those with a rotation vector of norm ≤ π (every rotation has one).
+    const double h = kPi / 4;
+    for (int a = 0; a < 4; ++a)
+        for (int b = 0; b < 4; ++b)
+            for (int c = 0; c < 4; ++c) {
+                Node n;
+                n.w0 = Eigen::Vector3d(-kPi + (2 * a + 1) * h, -kPi + (2 * b + 1) * h, -kPi + (2 * c + 1) * h);
+                n.h = Eigen::Vector3d::Constant(h);
+                const Eigen::Vector3d nearest = n.w0.cwiseAbs() - n.h;
+                if (nearest.cwiseMax(0.0).norm() > kPi)
+                    continue;
+                n.Tlo = Tlo;
+                n.Thi = Thi;
+                evaluate(n);
+                ++out_.nodes;
+                if (n.lb >= threshold()) {
+                    prunedMin = std::min(prunedMin, n.lb);
+                    continue;
+                }
+                nodes.push_back(n);
+                open.push(static_cast<int>(nodes.size()) - 1);
+            }
+    Status status = STATUS_OPTIMAL;
+    std::string message;
+    while (!open.empty()) {
+        const int top = open.top();
+        if (nodes[top].lb >= threshold())
+            break;
+        if (out_.iterations >= p_.maxIterations) {
+            status = STATUS_ITERATION_LIMIT;
+            message = "maxIterations reached";
+            break;
+        }
+        if (p_.timeLimit > 0 && since(start_) > p_.timeLimit) {
+            status = STATUS_TIME_LIMIT;
+            message = "timeLimit reached";
+            break;
+        }
+        open.pop();
+        ++out_.iterations;
+        const Node parent = nodes[top];
+        const double theta = std::min(parent.h.norm(), kPi);
+        const double dT = parent.Thi - parent.Tlo;
+        const bool depth = dT / std::max(parent.Thi, 1e-300) > theta;
+        for (int side = 0; side < 2; ++side) {
+            Node child = parent;
+            if (depth) {
+                double v = parent.hasStar ? parent.tStar[2] : 0.5 * (parent.Tlo + parent.Thi);
+                v = std::min(std::max(v, parent.Tlo + 0.2 * dT), parent.Thi - 0.2 * dT);
+                (side == 0 ? child.Thi : child.Tlo) = v;
+            } else {
+                int k = 0;
+                child.h.maxCoeff(&k);
+                child.h[k] *= 0.5;
+                child.w0[k] += (side == 0 ? -1 : 1) * child.h[k];
+            }
+            evaluate(child);
+            ++out_.nodes;
+            if (child.lb >= threshold()) {
+                prunedMin = std::min(prunedMin, child.lb);
+                continue;
+            }
+            nodes.push_back(child);
+            open.push(static_cast<int>(nodes.size()) - 1);
+        }
+    }
+    double lb = prunedMin;
+    if (!open.empty())
+        lb = std::min(lb, nodes[open.top()].lb);
+    if (status == STATUS_OPTIMAL && !(out_.cost - lb <= tolerance()))
+        status = STATUS_NUMERICAL_ERROR;
+    finish(status, lb, message);
+}
+
+}  // namespace
+
+PoseSolution solvePose(const Eigen::MatrixXd& Xin, const Eigen::MatrixXd& min, const Eigen::Matrix2d& A,
+                       const Params& params) {
+    const Clock::time_point start = Clock::now();
+    PoseSolution out;
+    const int N = static_cast<int>(Xin.rows());
+    if (params.norm != NORM_L2_L2)
+        CV_Error(Error::StsBadArg, cv::format("params.norm must be NORM_L2_L2 for solvePnPGlobal, got %d", int(params.norm)));
+    // The start: SQPnP on the normalised points, then LM in pixels.
+    std::vector<cv::Point3d> obj(N);
+    std::vector<cv::Point2d> img(N);
+    for (int j = 0; j < N; ++j) {
+        obj[j] = cv::Point3d(Xin(j, 0), Xin(j, 1), Xin(j, 2));
+        img[j] = cv::Point2d(min(j, 0), min(j, 1));
+    }
+    const Eigen::Vector3d centroid = Xin.colwise().mean().transpose();
+    Data D;
+    D.N = N;
+    D.A = A;
+    D.m = min.transpose();
+    Eigen::Matrix3Xd Xc = Xin.transpose().colwise() - centroid;
+    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d t = Eigen::Vector3d::Zero();
+    double best = kInf;
+    for (int method : {cv::SOLVEPNP_SQPNP, cv::SOLVEPNP_EPNP, cv::SOLVEPNP_ITERATIVE}) {
+        cv::Mat rvec, tvec;
+        bool ok = false;
+        try {
+            ok = cv::solvePnP(obj, img, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvec, tvec, false, method);
+        } catch (const cv::Exception&) {
+            ok = false;
+        }
+        if (!ok)
+            continue;
+        Eigen::Vector3d w, tt;
+        cv::cv2eigen(rvec.reshape(1, 3), w);
+        cv::cv2eigen(tvec.reshape(1, 3), tt);
+        const Eigen::Matrix3d Rc = expSO3(w);
+        const Eigen::Vector3d tcen = Rc * centroid + tt;  // centroid in the camera frame
+        D.X = Xc;
+        const double c = poseCost(D, Rc, tcen);
+        if (c < best) {
+            best = c;
+            R = Rc;
+            t = tcen;
+        }
+    }
+    if (!std::isfinite(best)) {
+        out.status = STATUS_NUMERICAL_ERROR;
+        out.message = "no local start with every point in front of the camera";
+        out.timeTotal = since(start);
+        return out;
+    }
+    // Scale: the centroid's depth becomes 1.
+    const double s = t[2];
+    D.X = Xc / s;
+    D.r.resize(N);
+    for (int j = 0; j < N; ++j)
+        D.r[j] = D.X.col(j).norm();
+    t /= s;
+    double cost = poseCost(D, R, t);
+    const Clock::time_point tp = Clock::now();
+    polishPose(D, R, t, cost, 200);
+    out.timePolish = since(tp);
+    out.startCost = cost;
+    const double gamma = std::max(std::sqrt(cost), 1e-9 * (1 + A.norm()));
+    out.timeInit = since(start) - out.timePolish;
+    PoseSearch(D, params, gamma, out).run(R, t, cost);
+    // Back to the caller's object frame: Y = R·(X − X̄) + t  ⇒  t_caller = s·t − R·X̄.
+    out.t = s * out.t - out.R * centroid;
+    out.timeTotal = since(start);
+    return out;
+}
+
+}  // namespace problems
+}  // namespace globalopt
+}  // namespace cv
