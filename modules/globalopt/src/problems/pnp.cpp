@@ -134,6 +134,9 @@ struct Node {
     double Tlo = 0, Thi = 0, lb = 0;
     Eigen::Vector3d tStar = Eigen::Vector3d::Zero();
     bool hasStar = false;
+    /// Of the gap between the true cost at the relaxed point's pose and the bound, the part the
+    /// secant leaves at the relaxed point (Σ ‖e_j‖²/g_j² − ρ_j: a depth effect) and the rest (rotation).
+    double depthGap = 0, rotationGap = 0;
 };
 
 struct NodeOrder {
@@ -152,7 +155,8 @@ private:
     const double gamma_;  ///< residual unit (px)
     PoseSolution& out_;
     Eigen::Vector3d tlo_, thi_;  ///< root box of t (t₃ from the depth solves, t₁₂ from the cut)
-    std::unique_ptr<conic::Solver> solver_;
+    std::unique_ptr<conic::Solver> solverAll_, solverSub_;
+    std::vector<int> all_, subset_;  ///< point indices: every point, and a spread-out subset
     int polishes_ = 0;
     Clock::time_point start_ = Clock::now();
 
@@ -160,10 +164,12 @@ private:
     double tolerance() const { return std::max(p_.absTol, p_.relTol * out_.cost); }
     double threshold() const { return out_.cost - (1 - 1e-9) * tolerance(); }
 
-    conic::Problem nodeProblem(const Node& node, bool* empty) const;
+    conic::Problem nodeProblem(const Node& node, const std::vector<int>& points, bool* empty) const;
+    void chooseSubset();
     void offer(const Eigen::Matrix3d& R, const Eigen::Vector3d& t);
     bool depthRange(double& Tlo, double& Thi);
     void evaluate(Node& node);
+    void evaluateOn(Node& node, bool subset);
 };
 
 // e_j = A·[(Y_j + t)₁₂ − m_j·(Y_j + t)₃]/γ: row k of the 2-vector, as an affine expression of (t, Y_j).
@@ -185,7 +191,31 @@ AffineExpr residualRow(const Data& D, int j, int k, int tVar, int yVar, double g
 //   g_j = Y_j₃ + t₃ ∈ [max(Tlo + zlo_j, 0), Thi + zhi_j], the cut ‖e_j‖ ≤ √τ·g_j, and the secant bound
 //   ρ_j·((U + L)g_j − UL) ≥ ‖e_j‖² with cost Σρ_j (§3; ρ_j ≤ ‖e_j‖²/g_j² ≤ τ by the cut).
 // Every variable has finite bounds (certificate). The pattern depends on N only.
-conic::Problem PoseSearch::nodeProblem(const Node& node, bool* empty) const {
+// Up to kSubset points by farthest-point sampling in the object (a subset's terms are part of the sum,
+// so its relaxation is still a valid, if weaker, lower bound — DESIGN §6: coarse boxes on 20 points).
+void PoseSearch::chooseSubset() {
+    const int kSubset = 12;
+    all_.resize(D_.N);
+    for (int j = 0; j < D_.N; ++j)
+        all_[j] = j;
+    if (D_.N <= kSubset)
+        return;
+    std::vector<double> dist(D_.N, kInf);
+    int next = 0;
+    D_.r.maxCoeff(&next);
+    for (int k = 0; k < kSubset; ++k) {
+        subset_.push_back(next);
+        int far = 0;
+        for (int j = 0; j < D_.N; ++j) {
+            dist[j] = std::min(dist[j], (D_.X.col(j) - D_.X.col(next)).squaredNorm());
+            if (dist[j] > dist[far])
+                far = j;
+        }
+        next = far;
+    }
+}
+
+conic::Problem PoseSearch::nodeProblem(const Node& node, const std::vector<int>& points, bool* empty) const {
     *empty = false;
     const double theta = std::min(node.h.norm(), kPi), ht = remainder(theta), cth = std::cos(theta);
     const double ta = tau(), cut = std::sqrt(ta);
@@ -196,20 +226,17 @@ conic::Problem PoseSearch::nodeProblem(const Node& node, bool* empty) const {
         const double lo = k == 2 ? node.Tlo : tlo_[k], hi = k == 2 ? node.Thi : thi_[k];
         B.addVariable(lo, hi);
     }
-    for (int k = 0; k < 3; ++k) {
-        B.addNonneg(AffineExpr().add(tv + k, 1.0).plus(-(k == 2 ? node.Tlo : tlo_[k])));
-        B.addNonneg(AffineExpr().add(tv + k, -1.0).plus(k == 2 ? node.Thi : thi_[k]));
-    }
+    // Rows only for t₃'s interval (a constraint of the node); every other bound below holds on the whole
+    // feasible set (t₁₂: the root's cut box; d: ‖d‖ ≤ θ; Y: the ball; ρ: ρ_j ≤ ‖e_j‖²/g_j² ≤ τ at the
+    // optimum), so it is a variable bound for the certificate only (conic::Problem::xlo/xhi), not a row.
+    B.addNonneg(AffineExpr().add(tv + 2, 1.0).plus(-node.Tlo));
+    B.addNonneg(AffineExpr().add(tv + 2, -1.0).plus(node.Thi));
     const int dv = 3;
     for (int k = 0; k < 3; ++k)
         B.addVariable(-theta, theta);
-    for (int k = 0; k < 3; ++k) {
-        B.addNonneg(AffineExpr().add(dv + k, 1.0).plus(theta));
-        B.addNonneg(AffineExpr().add(dv + k, -1.0).plus(theta));
-    }
     B.addSoc({AffineExpr().plus(theta), AffineExpr().add(dv, 1.0), AffineExpr().add(dv + 1, 1.0),
               AffineExpr().add(dv + 2, 1.0)});
-    for (int j = 0; j < D_.N; ++j) {
+    for (int j : points) {
         const double r = D_.r[j];
         const Eigen::Vector3d RX = R0 * D_.X.col(j);
         const Eigen::Vector3d ahat = r > 0 ? Eigen::Vector3d(RX / r) : Eigen::Vector3d::UnitZ();
@@ -226,17 +253,9 @@ conic::Problem PoseSearch::nodeProblem(const Node& node, bool* empty) const {
         B.addVariable(-r, r);
         B.addVariable(-r, r);
         const int rho = B.addVariable(0.0, ta * (1 + 1e-12) + 1e-14, 1.0);
-        for (int k = 0; k < 3; ++k) {
-            B.addNonneg(AffineExpr().add(yv + k, 1.0).plus(r));
-            B.addNonneg(AffineExpr().add(yv + k, -1.0).plus(r));
-        }
-        B.addNonneg(AffineExpr().add(rho, 1.0));
-        B.addNonneg(AffineExpr().add(rho, -1.0).plus(ta * (1 + 1e-12) + 1e-14));
+        // The cap's z-range and g_j ∈ [L, U] are implied by the ball segment and t₃'s rows (a linear
+        // function's extremes over the segment lie on the cap): no rows; they only set the secant.
         B.addNonneg(AffineExpr().add(yv, ahat[0]).add(yv + 1, ahat[1]).add(yv + 2, ahat[2]).plus(-r * cth));
-        B.addNonneg(AffineExpr().add(yv + 2, 1.0).plus(-zlo));
-        B.addNonneg(AffineExpr().add(yv + 2, -1.0).plus(zhi));
-        B.addNonneg(AffineExpr().add(yv + 2, 1.0).add(tv + 2, 1.0).plus(-L));
-        B.addNonneg(AffineExpr().add(yv + 2, -1.0).add(tv + 2, -1.0).plus(U));
         B.addSoc({AffineExpr().plus(r), AffineExpr().add(yv, 1.0), AffineExpr().add(yv + 1, 1.0),
                   AffineExpr().add(yv + 2, 1.0)});
         // Y − R0X + R0[X]ₓd
@@ -274,8 +293,16 @@ void PoseSearch::offer(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
 }
 
 void PoseSearch::evaluate(Node& node) {
+    // Coarse boxes (θ > 0.2) on the subset, fine ones on every point. Measured (8 instances, median
+    // time): 50 points 1.31 s → 0.70 s; "subset first, then all points if not pruned" was slower.
+    evaluateOn(node, !subset_.empty() && std::min(node.h.norm(), kPi) > 0.2);
+}
+
+void PoseSearch::evaluateOn(Node& node, bool sub) {
     bool empty = false;
-    const conic::Problem prob = nodeProblem(node, &empty);
+    const std::vector<int>& pts = sub ? subset_ : all_;
+    std::unique_ptr<conic::Solver>& solver_ = sub ? solverSub_ : solverAll_;
+    const conic::Problem prob = nodeProblem(node, pts, &empty);
     node.hasStar = false;
     if (empty) {
         node.lb = kInf;
@@ -310,10 +337,28 @@ void PoseSearch::evaluate(Node& node) {
             return;
         node.tStar = z.head<3>();
         node.hasStar = true;
-        Eigen::Matrix3Xd Y(3, D_.N);
-        for (int j = 0; j < D_.N; ++j)
-            Y.col(j) = z.segment<3>(6 + 4 * j);
-        offer(kabsch(D_.X, Y), node.tStar);
+        const int n = static_cast<int>(pts.size());
+        Eigen::Matrix3Xd Y(3, n), Xs(3, n);
+        for (int k = 0; k < n; ++k) {
+            Y.col(k) = z.segment<3>(6 + 4 * k);
+            Xs.col(k) = D_.X.col(pts[k]);
+        }
+        const Eigen::Matrix3d Ra = kabsch(Xs, Y);
+        double slack = 0;
+        for (int k = 0; k < n; ++k) {
+            const Eigen::Vector3d p = Y.col(k) + node.tStar;
+            if (!(p[2] > 0)) {
+                slack = kInf;
+                break;
+            }
+            const Eigen::Vector2d e = D_.A * (p.head<2>() / p[2] - D_.m.col(pts[k])) / gamma_;
+            slack += std::max(0.0, e.squaredNorm() - z[6 + 4 * k + 3]);
+        }
+        const double trueCost = std::min(poseCost(D_, Ra, node.tStar), poseCost(D_, expSO3(node.w0), node.tStar));
+        const double gap = std::max(0.0, trueCost - node.lb);
+        node.depthGap = std::min(gap, slack * gamma_ * gamma_);
+        node.rotationGap = gap - node.depthGap;
+        offer(Ra, node.tStar);
         offer(expSO3(node.w0), node.tStar);
     }
 }
@@ -401,6 +446,7 @@ void PoseSearch::run(const Eigen::Matrix3d& R0, const Eigen::Vector3d& t0, doubl
     };
     if (out_.cost <= tolerance())
         return finish(STATUS_OPTIMAL, 0.0, "the start is optimal (cost within tolerance of 0)");
+    chooseSubset();
     double Tlo = 0, Thi = 0;
     const Clock::time_point t0c = Clock::now();
     if (!depthRange(Tlo, Thi))
@@ -452,9 +498,11 @@ void PoseSearch::run(const Eigen::Matrix3d& R0, const Eigen::Vector3d& t0, doubl
         open.pop();
         ++out_.iterations;
         const Node parent = nodes[top];
-        const double theta = std::min(parent.h.norm(), kPi);
         const double dT = parent.Thi - parent.Tlo;
-        const bool depth = dT / std::max(parent.Thi, 1e-300) > theta;
+        // DESIGN §6: split the depth when the gap the secant leaves at the relaxed point exceeds the rest.
+        // Measured on 8 instances of 6 points (nodes, median): this rule 717; "relative depth width > k·θ"
+        // 2173 (k = 0.5), 1048 (1), 844 (2), 779 (4), 699 (10), never-depth hits the iteration limit.
+        const bool depth = parent.hasStar ? parent.depthGap > parent.rotationGap : dT > 0.5 * parent.Thi;
         for (int side = 0; side < 2; ++side) {
             Node child = parent;
             if (depth) {
