@@ -15,6 +15,9 @@ cv::Mat toMat(const py::handle& obj, const std::string& name) {
         CV_Error(cv::Error::StsBadArg, cv::format("%s must be an array of numbers, got %s", name.c_str(),
                                                   std::string(py::str(py::type::of(obj).attr("__name__"))).c_str()));
     }
+    const char kind = any.dtype().kind();
+    if (kind != 'f' && kind != 'i' && kind != 'u' && kind != 'b')
+        CV_Error(cv::Error::StsBadArg, cv::format("%s must hold real numbers, got dtype kind '%c'", name.c_str(), kind));
     const bool f32 = any.dtype().is(py::dtype::of<float>());
     py::array a = f32 ? py::array(py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(any))
                       : py::array(py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(any));

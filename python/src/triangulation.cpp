@@ -49,6 +49,8 @@ void bindTriangulation(py::module_& m) {
                 py::gil_scoped_release release;
                 cv::globalopt::triangulatePoints(x, P, out, params, report, cb);
             }
+            if (out.empty())  // no points: a 3×0 array, as numpy would shape it
+                return py::make_tuple(py::array(py::array_t<double>(std::vector<py::ssize_t>{3, 0})), report);
             return py::make_tuple(matToNumpy(out), report);
         },
         py::arg("points2d"), py::arg("projectionMatrices"), py::arg("params"), py::arg("progress") = py::none());

@@ -47,6 +47,8 @@ Matrix34d cameraFrom(InputArray a, const std::string& name) {
 // single-channel array is read as 2×N (cv::triangulatePoints' layout).
 Mat pointsFrom(InputArray a, const std::string& name) {
     Mat m = a.getMat();
+    if (m.total() == 0)
+        return Mat(2, 0, CV_64F);  // no points
     if (m.depth() != CV_32F && m.depth() != CV_64F)
         CV_Error(Error::StsBadArg, cv::format("%s must be CV_32F or CV_64F, got depth %d", name.c_str(), m.depth()));
     if (m.channels() == 2 && (m.rows == 1 || m.cols == 1) && m.dims == 2)
@@ -238,7 +240,7 @@ void triangulatePoints(const std::vector<Mat>& points2d, const std::vector<Mat>&
         if (!(std::abs(s.X[3]) > 1e-12 * s.X.norm()))
             continue;  // at infinity: no Euclidean point
         for (int r = 0; r < 3; ++r)
-            out.at<double>(r, j) = s.X[r] / s.X[3];
+            out.at<double>(r, j) = s.X[3] == 1.0 ? s.X[r] : s.X[r] / s.X[3];
     }
     out.copyTo(points3d);
     fillReport(sol, finished, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), report);
@@ -251,7 +253,7 @@ void triangulatePoints(InputArray projMatr1, InputArray projMatr2, InputArray pr
     if (x1.cols != x2.cols)
         CV_Error(Error::StsBadArg, cv::format("projPoints1 and projPoints2 must hold the same number of points, got %d and %d",
                                               x1.cols, x2.cols));
-    const int depth = projPoints1.depth() == CV_64F || projPoints2.depth() == CV_64F ? CV_64F : CV_32F;
+    const int depth = projPoints1.depth() == CV_64F ? CV_64F : CV_32F;  // cv::triangulatePoints: points1's type
     const Params params;
     std::vector<PointSolution> sol(x1.cols);
     std::vector<Matrix34d> P{P1, P2};

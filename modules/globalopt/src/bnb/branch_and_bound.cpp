@@ -117,6 +117,7 @@ bool Search::tighten(Node& node, int rounds) {
         const NodeRelaxation rel = buildNodeRelaxation(P_, node.box, kind_, o);
         conic::Settings st;
         st.gapAbsTol = st.gapRelTol = 1e-4;  // valid, not tight, bounds (as in γ-initialisation)
+        bool first = !obbtSolver_;
         if (!obbtSolver_) {
             obbtSolver_.reset(new conic::Solver(rel.problem, st));
         } else {
@@ -135,7 +136,8 @@ bool Search::tighten(Node& node, int rounds) {
                 obbtSolver_->updateC(c);
                 obbtSolver_->solve();
                 const conic::Info& info = obbtSolver_->info();
-                counters_.add(info);
+                counters_.add(info, first);
+                first = false;
                 ++res_.obbtSolves;
                 if (info.status == conic::Status::PRIMAL_INFEASIBLE && info.infeasibilityCertified)
                     return false;
@@ -226,6 +228,7 @@ void Search::evaluate(Node& node) {
     setNumeratorBounds(node.box);
     const NodeRelaxation rel = buildNodeRelaxation(P_, node.box, kind_, relOpt_);
     settings_.earlyExitBound = threshold();
+    const bool first = !solver_;
     if (!solver_) {
         solver_.reset(new conic::Solver(rel.problem, settings_));
     } else {
@@ -237,7 +240,7 @@ void Search::evaluate(Node& node) {
     }
     solver_->solve();
     const conic::Info& info = solver_->info();
-    counters_.add(info);
+    counters_.add(info, first);
     if (info.status == conic::Status::PRIMAL_INFEASIBLE && info.infeasibilityCertified) {
         node.lb = kInf;
         node.xr.resize(0);

@@ -211,6 +211,7 @@ GammaResult gammaInitialBox(const FractionalProgram& P, const BranchingSet& set,
         conic::Settings settings;
         settings.gapAbsTol = settings.gapRelTol = 1e-4;
         conic::Solver solver(prob, settings);
+        bool first = true;
         // min and max of cᵀx + c0 over region ∩ trial box, certified; false (status set) on failure.
         auto range = [&](const Eigen::VectorXd& c, double c0, double& vmin, double& vmax) -> bool {
             for (int sgn = 1; sgn >= -1; sgn -= 2) {
@@ -218,7 +219,8 @@ GammaResult gammaInitialBox(const FractionalProgram& P, const BranchingSet& set,
                 cost.head(d) = sgn * c;
                 solver.updateC(cost);
                 solver.solve();
-                counters.add(solver.info());
+                counters.add(solver.info(), first);
+                first = false;
                 const conic::Info& info = solver.info();
                 if (info.status == conic::Status::PRIMAL_INFEASIBLE && info.infeasibilityCertified) {
                     res.status = GammaStatus::EMPTY;
@@ -279,11 +281,25 @@ GammaResult gammaInitialBox(const FractionalProgram& P, const BranchingSet& set,
         Eigen::VectorXd xlo, xhi;
         xBoxFromDenominators(map, set, box.L, box.U, xlo, xhi);
         const double margin = 1e-3 * R;
-        bool inside = true;
-        for (int c = 0; c < d; ++c)
-            inside = inside && xlo[c] > lo[c] + margin && xhi[c] < hi[c] - margin;
-        if (!inside)
-            continue;
+        auto insideTrial = [&]() {
+            bool in = true;
+            for (int c = 0; c < d; ++c)
+                in = in && xlo[c] > lo[c] + margin && xhi[c] < hi[c] - margin;
+            return in;
+        };
+        if (!insideTrial()) {
+            // The rows' parallelepiped can be far larger than the region when they are nearly dependent
+            // (distant points over a short baseline): the coordinates' own ranges, 2d more solves.
+            for (int c = 0; c < d; ++c) {
+                double vmin = 0, vmax = 0;
+                if (!range(Eigen::VectorXd::Unit(d, c), 0.0, vmin, vmax))
+                    return res;
+                xlo[c] = std::max(xlo[c], vmin);
+                xhi[c] = std::min(xhi[c], vmax);
+            }
+            if (!insideTrial())
+                continue;
+        }
         // Every bound holds on region ∩ trial box and the x-box they imply lies strictly inside the
         // trial box; the region is convex and contains `centre`, so it lies inside the trial box
         // altogether and the bounds hold on all of it.

@@ -16,10 +16,11 @@ struct SolveCounters {
     int solves = 0;
     int iterations = 0;
     double seconds = 0;
-    void add(const conic::Info& info) {
+    /// firstOfSolver: the Solver's one-off setup (Info::timeSetup, repeated in every later Info) is counted.
+    void add(const conic::Info& info, bool firstOfSolver) {
         ++solves;
         iterations += info.iterations;
-        seconds += info.timeTotal + info.timeSetup;
+        seconds += info.timeTotal + (firstOfSolver ? info.timeSetup : 0.0);
     }
 };
 

@@ -310,6 +310,7 @@ void PoseSearch::evaluateOn(Node& node, bool sub) {
     }
     conic::Settings st;
     st.earlyExitBound = threshold() / (gamma_ * gamma_);
+    const bool first = !solver_;
     if (!solver_) {
         solver_.reset(new conic::Solver(prob, st));
     } else {
@@ -323,7 +324,7 @@ void PoseSearch::evaluateOn(Node& node, bool sub) {
     const conic::Info& info = solver_->info();
     ++out_.socpSolves;
     out_.socpIterations += info.iterations;
-    out_.timeSocp += info.timeTotal + info.timeSetup;
+    out_.timeSocp += info.timeTotal + (first ? info.timeSetup : 0.0);
     if (info.status == conic::Status::PRIMAL_INFEASIBLE && info.infeasibilityCertified) {
         node.lb = kInf;
         return;
@@ -404,7 +405,7 @@ bool PoseSearch::depthRange(double& Tlo, double& Thi) {
             solver.solve();
             ++out_.socpSolves;
             out_.socpIterations += solver.info().iterations;
-            out_.timeSocp += solver.info().timeTotal + solver.info().timeSetup;
+            out_.timeSocp += solver.info().timeTotal + (s == 0 ? solver.info().timeSetup : 0.0);
             if (!std::isfinite(solver.info().lowerBound))
                 return false;
             v[s] = s == 0 ? solver.info().lowerBound : -solver.info().lowerBound;

@@ -4,6 +4,10 @@
 #include "polish/gauss_newton.hpp"
 #include "polish/ipopt_polish.hpp"
 #include "problems/linear_triangulation.hpp"
+#include "bnb/conic_builder.hpp"
+#include "conic/solver.hpp"
+
+#include <Eigen/SVD>
 
 #include <opencv2/core.hpp>
 
@@ -34,6 +38,8 @@ bool normaliseInFront(const std::vector<Matrix34d>& P, Eigen::Vector4d& X) {
     return true;
 }
 
+}  // namespace
+
 double reprojectionCost(const std::vector<Matrix34d>& P, const std::vector<Eigen::Vector2d>& uv,
                         ErrorNorm norm, const Eigen::Vector4d& X) {
     double c = 0;
@@ -47,10 +53,84 @@ double reprojectionCost(const std::vector<Matrix34d>& P, const std::vector<Eigen
     return c;
 }
 
+namespace {
+
+// True when every camera has the same centre (no parallax: the depth is not observable).
+bool commonCentre(const std::vector<Matrix34d>& P) {
+    Eigen::Vector4d C0;
+    for (size_t i = 0; i < P.size(); ++i) {
+        Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
+        M.topRows<3>() = P[i];
+        const Eigen::Vector4d C = Eigen::JacobiSVD<Eigen::Matrix4d>(M, Eigen::ComputeFullV).matrixV().col(3);
+        if (i == 0) {
+            C0 = C;
+            continue;
+        }
+        // Parallel homogeneous vectors: the 2×2 minors of [C0 C] vanish.
+        double minor = 0;
+        for (int a = 0; a < 4; ++a)
+            for (int b = a + 1; b < 4; ++b)
+                minor = std::max(minor, std::abs(C0[a] * C[b] - C0[b] * C[a]));
+        if (minor > 1e-9)
+            return false;
+    }
+    return true;
+}
+
+// DESIGN §5's fallback start: min Σ_i ‖ê_i(X)‖ over homogeneous X with every normalised depth
+// ĝ_i = P_i.row(2)·X/‖P_i.row(2)‖ ≥ 10⁻³/n, Σ ĝ_i = 1 and X₄ ≥ 0 (ê_i the residual times ĝ_i). Returns
+// false with *infeasible set when no X is in front of every camera (certified).
+bool socpStart(const std::vector<Matrix34d>& P, const std::vector<Eigen::Vector2d>& uv, Eigen::Vector4d& X,
+               bool* infeasible) {
+    *infeasible = false;
+    const int n = static_cast<int>(P.size());
+    bnb::ConicBuilder B;
+    for (int c = 0; c < 4; ++c)
+        B.addVariable(-kInf, kInf);
+    bnb::AffineExpr sum;
+    for (int i = 0; i < n; ++i) {
+        const double s = 1.0 / P[i].row(2).norm();
+        bnb::AffineExpr g;
+        for (int c = 0; c < 4; ++c) {
+            g.add(c, s * P[i](2, c));
+            sum.add(c, s * P[i](2, c));
+        }
+        B.addNonneg(g.plus(-1e-3 / n));
+        const int t = B.addVariable(0, kInf, 1.0);
+        bnb::AffineExpr e0, e1;
+        for (int c = 0; c < 4; ++c) {
+            e0.add(c, s * (P[i](0, c) - uv[i][0] * P[i](2, c)));
+            e1.add(c, s * (P[i](1, c) - uv[i][1] * P[i](2, c)));
+        }
+        B.addSoc({bnb::AffineExpr().add(t, 1.0), e0, e1});
+    }
+    B.addNonneg(bnb::AffineExpr().add(3, 1.0));
+    B.addEquality(sum.plus(-1.0));
+    conic::Solution sol;
+    conic::Info info;
+    conic::solve(B.finish(), sol, info);
+    if (info.status == conic::Status::PRIMAL_INFEASIBLE) {
+        *infeasible = info.infeasibilityCertified;
+        return false;
+    }
+    if (sol.x.size() < 4)
+        return false;
+    X = sol.x.head<4>();
+    // X₄ ≥ 0 holds to the solver's tolerance: a tiny negative X₄ is the plane at infinity.
+    if (X[3] < 0 && X[3] > -1e-7 * X.norm())
+        X[3] = 0;
+    return normaliseInFront(P, X);
+}
+
+}  // namespace
+
+namespace {
+
 // The linear start (DLT over all views); if it is not in front of every camera, the best in-front
-// two-view DLT over all pairs (§5: "the DLT start can violate cheirality").
+// two-view DLT over all pairs, then the SOCP of socpStart (§5: "the DLT start can violate cheirality").
 bool linearStart(const std::vector<Matrix34d>& P, const std::vector<Eigen::Vector2d>& uv, ErrorNorm norm,
-                 Eigen::Vector4d& X) {
+                 Eigen::Vector4d& X, bool* infeasible) {
+    *infeasible = false;
     X = triangulateDLT(P, uv);
     if (normaliseInFront(P, X))
         return true;
@@ -67,15 +147,28 @@ bool linearStart(const std::vector<Matrix34d>& P, const std::vector<Eigen::Vecto
                 X = Y;
             }
         }
-    return std::isfinite(best);
+    if (std::isfinite(best))
+        return true;
+    return socpStart(P, uv, X, infeasible);
 }
 
 }  // namespace
 
 bool polishProgram(const Params& params, const bnb::FractionalProgram& program, const Eigen::VectorXd& x0,
-                   Eigen::VectorXd& x, double& cost) {
+                   Eigen::VectorXd& x, double& cost, bool final) {
     if (!params.polish)
         return false;
+    if (final && program.norm != bnb::Norm::L2_L2 && params.localSolver == LOCAL_AUTO) {
+        Params native = params;
+        native.localSolver = LOCAL_NATIVE;
+        Eigen::VectorXd xn = x0;
+        double cn = bnb::cost(program, x0);
+        polishProgram(native, program, x0, xn, cn);
+        const polish::PolishResult r = polish::polishIpopt(program, xn);
+        x = r.x;
+        cost = r.cost;
+        return cost < bnb::cost(program, x0);
+    }
     // Native (LM / IRLS) by default: Ipopt's fixed cost per call (~4 ms, issue note) is 100–1000× the
     // native polish on a 3-unknown problem, and both reach the same minima (test_polish.cpp).
     const bool native = params.localSolver == LOCAL_AUTO || params.localSolver == LOCAL_NATIVE;
@@ -95,10 +188,18 @@ PointSolution triangulatePoint(const std::vector<Matrix34d>& P, const std::vecto
     PointSolution out;
     const bnb::Norm norm = static_cast<bnb::Norm>(params.norm);
     try {
+        if (commonCentre(P)) {
+            out.status = STATUS_INVALID_INPUT;
+            out.message = "the cameras that see this point share one centre (no parallax)";
+            out.timeTotal = std::chrono::duration<double>(Clock::now() - start).count();
+            return out;
+        }
         Eigen::Vector4d X;
-        if (!linearStart(P, uv, params.norm, X)) {
-            out.status = STATUS_NUMERICAL_ERROR;
-            out.message = "no linear start lies in front of every camera";
+        bool infeasible = false;
+        if (!linearStart(P, uv, params.norm, X, &infeasible)) {
+            out.status = infeasible ? STATUS_INFEASIBLE : STATUS_NUMERICAL_ERROR;
+            out.message = infeasible ? "no point lies in front of every camera that sees it (certified)"
+                                     : "no start in front of every camera (DLT, pairs and the SOCP fallback)";
             out.timeTotal = std::chrono::duration<double>(Clock::now() - start).count();
             return out;
         }
@@ -144,12 +245,27 @@ PointSolution triangulatePoint(const std::vector<Matrix34d>& P, const std::vecto
         out.timeSocp = r.timeSocp;
         out.timePolish += r.timePolish;
         out.timeInit += r.timeInit;
+        Eigen::VectorXd xbest = r.x;
+        if (std::isfinite(r.cost) && params.polish && norm != bnb::Norm::L2_L2) {
+            const Clock::time_point tf = Clock::now();
+            Eigen::VectorXd xf;
+            double cf = kInf;
+            if (polishProgram(params, tp.program, r.x, xf, cf, true) && cf < r.cost)
+                xbest = xf;
+            out.timePolish += std::chrono::duration<double>(Clock::now() - tf).count();
+        }
         if (std::isfinite(r.cost)) {
-            Eigen::Vector4d Xr = pointFromChart(tp, r.x);
+            Eigen::Vector4d Xr = pointFromChart(tp, xbest);
             if (Xr[3] < 0)
                 Xr = -Xr;
             out.X = Xr.normalized();
-            // Re-evaluated in the caller's frame and units: the number the user can check.
+            // Re-evaluated in the caller's frame and units at the point the user gets (Euclidean when it
+            // is finite): the number the user can check.
+            if (std::abs(out.X[3]) > 1e-12 * out.X.norm()) {
+                const Eigen::Vector4d Xe(out.X[0] / out.X[3], out.X[1] / out.X[3], out.X[2] / out.X[3], 1.0);
+                if (std::isfinite(reprojectionCost(P, uv, params.norm, Xe)))
+                    out.X = Xe;  // exactly the (x, 1) whose x the batch form returns
+            }
             out.cost = reprojectionCost(P, uv, params.norm, out.X);
             if (!std::isfinite(out.cost)) {  // rounding put it on a principal plane: keep the start
                 out.X = X;

@@ -90,7 +90,7 @@ struct CV_EXPORTS_W_SIMPLE Report {
     CV_PROP_RW double timeTotal = 0;    ///< s: the whole call
     CV_PROP_RW double timeSocp = 0;     ///< s: in the conic solver
     CV_PROP_RW double timePolish = 0;   ///< s: in the local solver
-    CV_PROP_RW double timeInit = 0;     ///< s: initial estimate and initial box
+    CV_PROP_RW double timeInit = 0;     ///< s: initial estimate and initial box (its conic solves also count in timeSocp)
     CV_PROP_RW std::string message;     ///< human-readable: why it stopped, what was wrong
 
     /// Batches (one entry per item, e.g. per point of a triangulation); empty for a single problem.

@@ -26,7 +26,7 @@ using ProgressCallback = std::function<bool(int done, int total)>;
 @param projMatr2 3×4 projection matrix of the second camera.
 @param projPoints1 2×N, N×2 or N×1×2 (2-channel) array of points in the first image.
 @param projPoints2 the same in the second image, same N.
-@param points4D 4×N output, homogeneous, of type CV_64F if any input is CV_64F, else CV_32F (as OpenCV).
+@param points4D 4×N output, homogeneous, of projPoints1's type (CV_32F or CV_64F), as cv::triangulatePoints.
 
 Minimises Σ‖r‖² (NORM_L2_L2) with the default Params, each point in front of both cameras, and
 certifies each to relTol = 1 %. A point that could not be triangulated (cameras with a common centre,
