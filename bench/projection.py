@@ -25,8 +25,8 @@ numThreads = 1):
   objective t ≥ Σ r², residuals in pixels (r = normalised residual / s, so that SCIP's absolute
   feasibility tolerance is negligible against them). Bounds from the local incumbent p_loc (cost UB):
   p ∈ p_loc ± ½‖p_loc‖∞ per entry, |r| ≤ 1.5·√UB + 1 px, t ≤ 1.5·UB + 1 px²; the incumbent is handed
-  to SCIP as a start solution. SCIP's point is recosted exactly here. Gap limit 1 % (``limits/gap``), one thread, ``--scip-time-limit`` (120 s) per
-  instance; SCIP's own clock (``getSolvingTime()``, no model building). SCIP searches only its box (an
+  to SCIP as a start solution. SCIP's point is recosted exactly here. Gap limit 1 % (``limits/gap``),
+  one thread, ``--scip-time-limit`` (120 s) per instance; SCIP's own clock (``getSolvingTime()``, no model building). SCIP searches only its box (an
   easier problem than ours); a time-limited SCIP run counts with its limit as its time (so
   ratio_to_scip is then a lower bound).
 

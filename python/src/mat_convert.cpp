@@ -30,14 +30,15 @@ cv::Mat toMat(const py::handle& obj, const std::string& name) {
     if (a.ndim() == 2) {
         m = cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_MAKETYPE(depth, 1),
                     const_cast<void*>(a.data()));
-    } else if (a.ndim() == 3 && a.shape(2) == 2 && (a.shape(1) == 1 || a.shape(0) == 1)) {
-        m = cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_MAKETYPE(depth, 2),
-                    const_cast<void*>(a.data()));
+    } else if (a.ndim() == 3 && (a.shape(1) == 1 || a.shape(0) == 1) && a.shape(2) >= 1 && a.shape(2) <= 4) {
+        // (N, 1, k) or (1, N, k): k channels, as cv2 reads std::vector<Point2f> / <Point3f> arrays
+        m = cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)),
+                    CV_MAKETYPE(depth, static_cast<int>(a.shape(2))), const_cast<void*>(a.data()));
     } else {
         std::string shape;
         for (py::ssize_t k = 0; k < a.ndim(); ++k)
             shape += (k ? "x" : "") + std::to_string(a.shape(k));
-        CV_Error(cv::Error::StsBadArg, cv::format("%s has shape (%s); expected 2-D, or Nx1x2", name.c_str(),
+        CV_Error(cv::Error::StsBadArg, cv::format("%s has shape (%s); expected 2-D, Nx1xk or 1xNxk (k ≤ 4)", name.c_str(),
                                                   shape.empty() ? "scalar" : shape.c_str()));
     }
     return m.clone();

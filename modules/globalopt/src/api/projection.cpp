@@ -6,6 +6,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
+#include <limits>
+
 namespace cv {
 namespace globalopt {
 
@@ -39,7 +41,7 @@ void fill(const problems::ProjectionSolution& s, Report& report) {
     report.status = s.status;
     report.cost = s.cost;
     report.lowerBound = s.lowerBound;
-    report.gap = s.cost - s.lowerBound;
+    report.gap = std::isfinite(s.cost) ? s.cost - s.lowerBound : std::numeric_limits<double>::infinity();
     report.iterations = s.iterations;
     report.nodes = s.nodes;
     report.socpSolves = s.socpSolves;
@@ -87,6 +89,12 @@ Mat findHomographyGlobal(InputArray srcPoints, InputArray dstPoints, int method,
         CV_Error(Error::StsBadArg, cv::format("srcPoints and dstPoints must hold the same number of points, got %d and %d",
                                               int(S.rows()), int(D.rows())));
     const int N = static_cast<int>(S.rows());
+    if (!S.allFinite())
+        CV_Error(Error::StsBadArg, "srcPoints has a non-finite entry");
+    if (!D.allFinite())
+        CV_Error(Error::StsBadArg, "dstPoints has a non-finite entry");
+    if (N < 4)  // cv::findHomography raises too, whatever the method
+        CV_Error(Error::StsBadArg, cv::format("srcPoints must hold at least 4 points, got %d", N));
     Mat inliers(N, 1, CV_8U, Scalar(1));
     report = Report();
     if (method != 0) {
@@ -102,12 +110,6 @@ Mat findHomographyGlobal(InputArray srcPoints, InputArray dstPoints, int method,
             return Mat();
         }
     }
-    if (N < 4) {  // cv::findHomography's behaviour for fewer than 4 points
-        report.message = "fewer than 4 points";
-        if (mask.needed())
-            Mat(N, 1, CV_8U, Scalar(0)).copyTo(mask);
-        return Mat();
-    }
     std::vector<int> use;
     for (int i = 0; i < N; ++i)
         if (inliers.at<uchar>(i))
@@ -117,16 +119,21 @@ Mat findHomographyGlobal(InputArray srcPoints, InputArray dstPoints, int method,
         Si.row(k) = S.row(use[k]);
         Di.row(k) = D.row(use[k]);
     }
-    if (mask.needed())
-        inliers.copyTo(mask);
     if (use.size() < 4) {
         report.message = "fewer than 4 inliers";
+        if (mask.needed())
+            Mat(N, 1, CV_8U, Scalar(0)).copyTo(mask);
         return Mat();
     }
     const problems::ProjectionSolution s = problems::estimateProjection(Si, Di, params);
     fill(s, report);
-    if (!s.H.size())
+    if (!s.H.size()) {  // as cv::findHomography: an empty H comes with an all-zero mask
+        if (mask.needed())
+            Mat(N, 1, CV_8U, Scalar(0)).copyTo(mask);
         return Mat();
+    }
+    if (mask.needed())
+        inliers.copyTo(mask);
     Mat H = toMat(s.H);
     const double h22 = H.at<double>(2, 2);
     if (std::abs(h22) > 1e-12 * cv::norm(H))

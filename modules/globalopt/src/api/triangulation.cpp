@@ -122,7 +122,7 @@ void fillReport(const std::vector<PointSolution>& sol, const std::vector<char>& 
         report.itemMessage[j] = done[j] ? s.message : "cancelled";
         report.itemCost[j] = s.cost;
         report.itemLowerBound[j] = s.lowerBound;
-        report.itemGap[j] = s.cost - s.lowerBound;
+        report.itemGap[j] = std::isfinite(s.cost) ? s.cost - s.lowerBound : std::numeric_limits<double>::infinity();
         report.itemTime[j] = s.timeTotal;
         report.itemIterations[j] = s.iterations;
         report.itemNodes[j] = s.nodes;

@@ -136,9 +136,18 @@ ProjectionSolution estimateProjection(const Eigen::MatrixXd& src, const Eigen::M
     out.timeSocp = r.timeSocp;
     out.timePolish += r.timePolish;
     out.timeInit += r.timeInit;
+    Eigen::VectorXd xbest = r.x;
+    if (std::isfinite(r.cost) && params.polish && norm != bnb::Norm::L2_L2) {  // kinks: see polishProgram
+        const Clock::time_point tf = Clock::now();
+        Eigen::VectorXd xf;
+        double cf = kInf;
+        if (polishProgram(params, pp.program, r.x, xf, cf, true) && cf < r.cost)
+            xbest = xf;
+        out.timePolish += since(tf);
+    }
     if (std::isfinite(r.cost)) {
-        out.H = callerMatrix(f, r.x);
-        out.cost = callerCost(f, norm, r.x);
+        out.H = callerMatrix(f, xbest);
+        out.cost = callerCost(f, norm, xbest);
     }
     out.lowerBound = r.lowerBound == kInf ? kInf : r.lowerBound * pp.costScale;
     if (std::isfinite(out.cost) && out.lowerBound > out.cost)
