@@ -1,6 +1,7 @@
 // solvePnPGlobal (include/opencv2/globalopt/pnp.hpp).
 #include "opencv2/globalopt/pnp.hpp"
 
+#include "api/report_fill.hpp"
 #include "problems/pnp.hpp"
 
 #include <opencv2/calib3d.hpp>
@@ -64,20 +65,7 @@ bool solvePnPGlobal(InputArray objectPoints, InputArray imagePoints, InputArray 
     Eigen::Matrix2d A;
     A << K.at<double>(0, 0), K.at<double>(0, 1), 0, K.at<double>(1, 1);
     const problems::PoseSolution s = problems::solvePose(Xe, me, A, params);
-    report = Report();
-    report.status = s.status;
-    report.cost = s.cost;
-    report.lowerBound = s.lowerBound;
-    report.gap = s.cost - s.lowerBound;
-    report.iterations = s.iterations;
-    report.nodes = s.nodes;
-    report.socpSolves = s.socpSolves;
-    report.socpIterations = s.socpIterations;
-    report.timeTotal = s.timeTotal;
-    report.timeSocp = s.timeSocp;
-    report.timePolish = s.timePolish;
-    report.timeInit = s.timeInit;
-    report.message = s.message;
+    fillReport(s, report);
     if (!std::isfinite(s.cost))
         return false;
     Mat R(3, 3, CV_64F), rv;

@@ -1,6 +1,7 @@
 // estimateProjectionGlobal and findHomographyGlobal (include/opencv2/globalopt/projection.hpp).
 #include "opencv2/globalopt/projection.hpp"
 
+#include "api/report_fill.hpp"
 #include "problems/estimate_projection.hpp"
 
 #include <opencv2/calib3d.hpp>
@@ -36,23 +37,6 @@ Eigen::MatrixXd pointRows(InputArray a, const char* name) {
     return out;
 }
 
-void fill(const problems::ProjectionSolution& s, Report& report) {
-    report = Report();
-    report.status = s.status;
-    report.cost = s.cost;
-    report.lowerBound = s.lowerBound;
-    report.gap = std::isfinite(s.cost) ? s.cost - s.lowerBound : std::numeric_limits<double>::infinity();
-    report.iterations = s.iterations;
-    report.nodes = s.nodes;
-    report.socpSolves = s.socpSolves;
-    report.socpIterations = s.socpIterations;
-    report.timeTotal = s.timeTotal;
-    report.timeSocp = s.timeSocp;
-    report.timePolish = s.timePolish;
-    report.timeInit = s.timeInit;
-    report.message = s.message;
-}
-
 Mat toMat(const Eigen::MatrixXd& H) {
     Mat out(static_cast<int>(H.rows()), static_cast<int>(H.cols()), CV_64F);
     for (int r = 0; r < out.rows; ++r)
@@ -72,7 +56,7 @@ Mat estimateProjectionGlobal(InputArray src, InputArray dst, const Params& param
         CV_Error(Error::StsBadArg, cv::format("src and dst must hold the same number of points, got %d and %d",
                                               int(S.rows()), int(D.rows())));
     const problems::ProjectionSolution s = problems::estimateProjection(S, D, params);
-    fill(s, report);
+    fillReport(s, report);
     return s.H.size() ? toMat(s.H) : Mat();
 }
 
@@ -126,7 +110,7 @@ Mat findHomographyGlobal(InputArray srcPoints, InputArray dstPoints, int method,
         return Mat();
     }
     const problems::ProjectionSolution s = problems::estimateProjection(Si, Di, params);
-    fill(s, report);
+    fillReport(s, report);
     if (!s.H.size()) {  // as cv::findHomography: an empty H comes with an all-zero mask
         if (mask.needed())
             Mat(N, 1, CV_8U, Scalar(0)).copyTo(mask);

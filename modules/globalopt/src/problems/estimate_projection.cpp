@@ -3,14 +3,13 @@
 #include "bnb/branch_and_bound.hpp"
 #include "bnb/conic_builder.hpp"
 #include "conic/solver.hpp"
+#include "problems/search.hpp"
 #include "problems/triangulate_point.hpp"
 
 #include <opencv2/core.hpp>
 
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 namespace cv {
 namespace globalopt {
@@ -110,41 +109,13 @@ ProjectionSolution estimateProjection(const Eigen::MatrixXd& src, const Eigen::M
     const ProjectionProgram pp = buildProjectionProgram(f, norm, x);
     out.timeInit = since(start) - out.timePolish;
 
-    bnb::BnbOptions opt;
-    opt.relTol = params.relTol;
-    opt.absTol = params.absTol / pp.costScale;
-    opt.maxIterations = params.maxIterations;
-    opt.timeLimit = params.timeLimit;
-    opt.obbtRootRounds = 2;  // DESIGN §4: what makes projections fast
-    opt.obbtChildRounds = 1;
-    if (const char* v = std::getenv("GLOBALOPT_OBBT"))  // measurement hook: "root,child"
-        std::sscanf(v, "%d,%d", &opt.obbtRootRounds, &opt.obbtChildRounds);
-    if (const char* v = std::getenv("GLOBALOPT_RELAX"))  // measurement hook: 0 envelope 1 secant 2 linear
-        opt.autoKind = false, opt.kind = static_cast<bnb::RelaxationKind>(std::atoi(v));
-    if (params.maxReprojError > 0)  // ‖r‖ ≤ γ px  ⇔  ‖e‖/g ≤ γ·targetScale/residualScale
-        opt.ratioBound = params.maxReprojError * f.targetScale / pp.residualScale;
-    if (params.polish)
-        opt.localSolver = [&params](const bnb::FractionalProgram& p, const Eigen::VectorXd& x0, Eigen::VectorXd& xo,
-                                    double& c) { return polishProgram(params, p, x0, xo, c); };
-    const bnb::BnbResult r = bnb::branchAndBound(pp.program, pp.xIncumbent, opt);
-    out.status = r.status;
-    out.message = r.message;
-    out.iterations = r.iterations;
-    out.nodes = r.nodes;
-    out.socpSolves = r.socpSolves;
-    out.socpIterations = r.socpIterations;
-    out.timeSocp = r.timeSocp;
-    out.timePolish += r.timePolish;
-    out.timeInit += r.timeInit;
-    Eigen::VectorXd xbest = r.x;
-    if (std::isfinite(r.cost) && params.polish && norm != bnb::Norm::L2_L2) {  // kinks: see polishProgram
-        const Clock::time_point tf = Clock::now();
-        Eigen::VectorXd xf;
-        double cf = kInf;
-        if (polishProgram(params, pp.program, r.x, xf, cf, true) && cf < r.cost)
-            xbest = xf;
-        out.timePolish += since(tf);
-    }
+    // ‖r‖ ≤ γ px  ⇔  ‖e‖/g ≤ γ·targetScale/residualScale. OBBT: DESIGN §4, what makes projections fast.
+    const double ratio = params.maxReprojError > 0 ? params.maxReprojError * f.targetScale / pp.residualScale : kInf;
+    const bnb::BnbOptions opt = searchOptions(params, pp.costScale, ratio, 2, 1);
+    bnb::BnbResult r;
+    double finalPolish = 0;
+    const Eigen::VectorXd xbest = runSearch(params, pp.program, pp.xIncumbent, opt, r, &finalPolish);
+    copyCounts(r, finalPolish, out);
     if (std::isfinite(r.cost)) {
         out.H = callerMatrix(f, xbest);
         out.cost = callerCost(f, norm, xbest);

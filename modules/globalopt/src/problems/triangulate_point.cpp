@@ -4,6 +4,7 @@
 #include "polish/gauss_newton.hpp"
 #include "polish/ipopt_polish.hpp"
 #include "problems/linear_triangulation.hpp"
+#include "problems/search.hpp"
 #include "bnb/conic_builder.hpp"
 #include "conic/solver.hpp"
 
@@ -13,8 +14,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 namespace cv {
 namespace globalopt {
@@ -221,39 +220,12 @@ PointSolution triangulatePoint(const std::vector<Matrix34d>& P, const std::vecto
         tp = buildTriangulationProgram(P, uv, norm, X);
         out.timeInit = std::chrono::duration<double>(Clock::now() - start).count() - out.timePolish;
 
-        bnb::BnbOptions opt;
-        opt.relTol = params.relTol;
-        opt.absTol = params.absTol / tp.costScale;
-        opt.maxIterations = params.maxIterations;
-        opt.timeLimit = params.timeLimit;
-        if (const char* v = std::getenv("GLOBALOPT_OBBT"))  // measurement hook: "root,child"
-            std::sscanf(v, "%d,%d", &opt.obbtRootRounds, &opt.obbtChildRounds);
-        if (const char* v = std::getenv("GLOBALOPT_RELAX"))  // measurement hook: 0 envelope 1 secant 2 linear
-            opt.autoKind = false, opt.kind = static_cast<bnb::RelaxationKind>(std::atoi(v));
-        if (params.maxReprojError > 0)
-            opt.ratioBound = params.maxReprojError / tp.residualScale;
-        if (params.polish)
-            opt.localSolver = [&params](const bnb::FractionalProgram& p, const Eigen::VectorXd& x0,
-                                        Eigen::VectorXd& x, double& c) { return polishProgram(params, p, x0, x, c); };
-        const bnb::BnbResult r = bnb::branchAndBound(tp.program, tp.yIncumbent, opt);
-        out.status = r.status;
-        out.message = r.message;
-        out.iterations = r.iterations;
-        out.nodes = r.nodes;
-        out.socpSolves = r.socpSolves;
-        out.socpIterations = r.socpIterations;
-        out.timeSocp = r.timeSocp;
-        out.timePolish += r.timePolish;
-        out.timeInit += r.timeInit;
-        Eigen::VectorXd xbest = r.x;
-        if (std::isfinite(r.cost) && params.polish && norm != bnb::Norm::L2_L2) {
-            const Clock::time_point tf = Clock::now();
-            Eigen::VectorXd xf;
-            double cf = kInf;
-            if (polishProgram(params, tp.program, r.x, xf, cf, true) && cf < r.cost)
-                xbest = xf;
-            out.timePolish += std::chrono::duration<double>(Clock::now() - tf).count();
-        }
+        const double ratio = params.maxReprojError > 0 ? params.maxReprojError / tp.residualScale : kInf;
+        const bnb::BnbOptions opt = searchOptions(params, tp.costScale, ratio, 0, 0);  // OBBT: measured, no gain
+        bnb::BnbResult r;
+        double finalPolish = 0;
+        const Eigen::VectorXd xbest = runSearch(params, tp.program, tp.yIncumbent, opt, r, &finalPolish);
+        copyCounts(r, finalPolish, out);
         if (std::isfinite(r.cost)) {
             Eigen::Vector4d Xr = pointFromChart(tp, xbest);
             if (Xr[3] < 0)
