@@ -21,15 +21,16 @@ bnb::BnbOptions searchOptions(const Params& params, double costScale, double rat
 Eigen::VectorXd runSearch(const Params& params, const bnb::FractionalProgram& program, const Eigen::VectorXd& x0,
                           const bnb::BnbOptions& options, bnb::BnbResult& r, double* polishSeconds);
 
-/// Status, message, counts and times of a search into a solution struct with those field names.
+/// Status and message of a search into a solution struct with those field names; its counts and times
+/// are added (a retried search reports all the work done).
 template <class Solution> void copyCounts(const bnb::BnbResult& r, double polishSeconds, Solution& out) {
     out.status = r.status;
     out.message = r.message;
-    out.iterations = r.iterations;
-    out.nodes = r.nodes;
-    out.socpSolves = r.socpSolves;
-    out.socpIterations = r.socpIterations;
-    out.timeSocp = r.timeSocp;
+    out.iterations += r.iterations;
+    out.nodes += r.nodes;
+    out.socpSolves += r.socpSolves;
+    out.socpIterations += r.socpIterations;
+    out.timeSocp += r.timeSocp;
     out.timePolish += r.timePolish + polishSeconds;
     out.timeInit += r.timeInit;
 }

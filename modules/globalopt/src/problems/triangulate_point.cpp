@@ -220,12 +220,24 @@ PointSolution triangulatePoint(const std::vector<Matrix34d>& P, const std::vecto
         tp = buildTriangulationProgram(P, uv, norm, X);
         out.timeInit = std::chrono::duration<double>(Clock::now() - start).count() - out.timePolish;
 
-        const double ratio = params.maxReprojError > 0 ? params.maxReprojError / tp.residualScale : kInf;
-        const bnb::BnbOptions opt = searchOptions(params, tp.costScale, ratio, 0, 0);  // OBBT: measured, no gain
         bnb::BnbResult r;
         double finalPolish = 0;
-        const Eigen::VectorXd xbest = runSearch(params, tp.program, tp.yIncumbent, opt, r, &finalPolish);
-        copyCounts(r, finalPolish, out);
+        Eigen::VectorXd xbest;
+        // The rule's reference first; when its chart leaves the search without a certificate for a
+        // numerical reason (an unbounded γ-region, boxes too small to split), every other view in turn.
+        for (int attempt = 0; attempt < static_cast<int>(P.size()); ++attempt) {
+            if (attempt > 0) {
+                TriangulationProgramOptions o;
+                o.reference = (tp.reference + 1) % static_cast<int>(P.size());
+                tp = buildTriangulationProgram(P, uv, norm, X, o);
+            }
+            const double ratio = params.maxReprojError > 0 ? params.maxReprojError / tp.residualScale : kInf;
+            const bnb::BnbOptions opt = searchOptions(params, tp.costScale, ratio, 0, 0);  // OBBT: measured, no gain
+            xbest = runSearch(params, tp.program, tp.yIncumbent, opt, r, &finalPolish);
+            copyCounts(r, finalPolish, out);
+            if (r.status != STATUS_NUMERICAL_ERROR || !std::isfinite(r.cost))
+                break;
+        }
         if (std::isfinite(r.cost)) {
             Eigen::Vector4d Xr = pointFromChart(tp, xbest);
             if (Xr[3] < 0)

@@ -177,6 +177,8 @@ TriangulationProgram buildTriangulationProgram(const std::vector<Matrix34d>& P,
         }
         tp.referenceCentreBehind = bestBehind >= 0;
         tp.reference = tp.referenceCentreBehind ? bestBehind : bestCost;
+        if (options.reference >= 0 && options.reference < n)
+            tp.reference = options.reference;
     }
     const int ref = tp.reference;
 

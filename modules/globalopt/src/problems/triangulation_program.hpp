@@ -21,6 +21,9 @@ struct TriangulationProgramOptions {
     /// γ ≥ residualFloor · imageScale, imageScale = max(1, max_i ‖(u_i, v_i)‖∞) (pixels): keeps the
     /// residual scale positive when the incumbent fits exactly. > 0.
     double residualFloor = 1e-9;
+    /// ≥ 0: use this view as the reference instead of the rule of DESIGN §2 (a retry when the rule's
+    /// chart leaves the γ-region unbounded). −1: the rule.
+    int reference = -1;
 };
 
 struct TriangulationProgram {
