@@ -259,7 +259,11 @@ GammaResult gammaInitialBox(const FractionalProgram& P, const BranchingSet& set,
             return res;
         }
         for (int i = 0; i < N; ++i) {
-            if (P.terms[i].convex || set.positionInB(i) >= 0 || (std::isfinite(box.U[i]) && box.L[i] > 0))
+            // A term in the span has finite bounds from propagation; only its lower bound may reach 0,
+            // and that is floored below (L ≥ 1e-9·U) like every other: solving for it was measured to cost
+            // up to 233 extra solves on a dinosaur camera with outlier tracks (γ ≈ 70 px) for no
+            // certificate that the floor does not also give.
+            if (P.terms[i].convex || set.positionInB(i) >= 0 || std::isfinite(box.U[i]))
                 continue;
             double vmin = 0, vmax = 0;
             if (!range(P.terms[i].a, P.terms[i].a0, vmin, vmax))
