@@ -72,7 +72,9 @@ def run_case(set_name, n, trials):
             ok2, r2, t2 = cv2.solvePnP(X, u, K, None, flags=cv2.SOLVEPNP_SQPNP)
             if ok2:
                 r2, t2 = cv2.solvePnPRefineLM(X, u, K, None, r2, t2)
-                c_cv = cost(X, u, r2, t2)
+                R2, _ = cv2.Rodrigues(r2)
+                if np.all((R2 @ X.T + t2.reshape(3, 1))[2] > 0):  # a pose behind the camera is no pose
+                    c_cv = cost(X, u, r2, t2)
         except cv2.error:
             pass
         cv_t.append(time.perf_counter() - t0)

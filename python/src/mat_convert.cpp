@@ -27,7 +27,9 @@ cv::Mat toMat(const py::handle& obj, const std::string& name) {
     }
     const int depth = f32 ? CV_32F : CV_64F;
     cv::Mat m;
-    if (a.ndim() == 2) {
+    if (a.ndim() == 1) {  // a vector (distCoeffs, …): a column, as cv2 reads it
+        m = cv::Mat(static_cast<int>(a.shape(0)), 1, CV_MAKETYPE(depth, 1), const_cast<void*>(a.data()));
+    } else if (a.ndim() == 2) {
         m = cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_MAKETYPE(depth, 1),
                     const_cast<void*>(a.data()));
     } else if (a.ndim() == 3 && (a.shape(1) == 1 || a.shape(0) == 1) && a.shape(2) >= 1 && a.shape(2) <= 4) {
@@ -38,7 +40,7 @@ cv::Mat toMat(const py::handle& obj, const std::string& name) {
         std::string shape;
         for (py::ssize_t k = 0; k < a.ndim(); ++k)
             shape += (k ? "x" : "") + std::to_string(a.shape(k));
-        CV_Error(cv::Error::StsBadArg, cv::format("%s has shape (%s); expected 2-D, Nx1xk or 1xNxk (k ≤ 4)", name.c_str(),
+        CV_Error(cv::Error::StsBadArg, cv::format("%s has shape (%s); expected 1-D, 2-D, Nx1xk or 1xNxk (k ≤ 4)", name.c_str(),
                                                   shape.empty() ? "scalar" : shape.c_str()));
     }
     return m.clone();
