@@ -34,7 +34,7 @@ enum Status {
 
 /// Values of Params::localSolver.
 enum LocalSolver {
-    LOCAL_AUTO = 0,    ///< the benchmark's choice per problem (see Params::localSolver)
+    LOCAL_AUTO = 0,    ///< the benchmarks' choice (see Params::localSolver)
     LOCAL_IPOPT = 1,   ///< Ipopt, exact derivatives, cheirality as inequalities (every norm)
     LOCAL_NATIVE = 2,  ///< native Levenberg–Marquardt (iteratively reweighted for the L1 norms)
 };
@@ -61,9 +61,11 @@ struct CV_EXPORTS_W_SIMPLE Params {
     /// Refine the incumbent with a local solver (Ipopt) before and during the search. The
     /// certificate does not depend on it; a good incumbent early only makes pruning bite.
     CV_PROP_RW bool polish = true;
-    /// Which local solver polishes (when polish is true): LOCAL_AUTO picks the native solver for
-    /// triangulation (3 unknowns), where Ipopt's fixed per-call cost (~4 ms) would dominate, and
-    /// Ipopt for the larger problems.
+    /// Which local solver polishes (when polish is true). LOCAL_AUTO: the native Levenberg–Marquardt
+    /// (iteratively reweighted for the L1 norms) during the search, where Ipopt's fixed cost per call
+    /// (~4 ms) would dominate, and for the L1 norms one final Ipopt polish, which reaches the kinks
+    /// the reweighting approaches only slowly. LOCAL_IPOPT: Ipopt throughout. LOCAL_NATIVE: native only.
+    /// (solvePnPGlobal always polishes on SE(3) with its own Levenberg–Marquardt.) Valid: a LocalSolver.
     CV_PROP_RW int localSolver = LOCAL_AUTO;
     /// Worker threads for batches of independent problems (points of a triangulation, ...).
     /// 0 = cv::getNumThreads(). Valid: ≥ 0.
