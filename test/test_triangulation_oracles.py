@@ -389,7 +389,6 @@ def test_cheirality_point_just_in_front_of_a_camera(norm, n_views):
             assert np.all(G.depth_sign(Ps[0], X4) > 0) and np.all(G.depth_sign(Ps[1], X4) > 0)
 
 
-@pytest.mark.xfail(strict=True, reason=KNOWN_OPEN)
 def test_cheirality_diverging_rays_two_views():
     """Distant points over a short baseline with noise: where the rays diverge, the exact two-view
     optimum is behind both cameras and the constrained optimum is at (or near) infinity. The two-view

@@ -105,8 +105,25 @@ TriangulationProgram buildTriangulationProgram(const std::vector<Matrix34d>& P,
         for (int i = 0; i < n; ++i)
             if (std::abs(C[i][3]) > 1e-12)
                 pts.push_back(C[i].head<3>() / C[i][3]);
-        if (std::abs(Xn[3]) > 1e-12)
-            pts.push_back(Xn.head<3>() / Xn[3]);
+        // The incumbent counts only when it is not far beyond the cameras: a point near infinity (distant
+        // points over a short baseline) would otherwise set the scale (measured: 1e11 world units per
+        // chart unit, and a γ-region no trial box up to 1e9 contained).
+        if (std::abs(Xn[3]) > 1e-12) {
+            const Eigen::Vector3d x = Xn.head<3>() / Xn[3];
+            bool near = pts.size() < 2;
+            if (!near) {
+                Eigen::Vector3d mc = Eigen::Vector3d::Zero();
+                for (const auto& p : pts)
+                    mc += p;
+                mc /= double(pts.size());
+                double spread = 0;
+                for (const auto& p : pts)
+                    spread = std::max(spread, (p - mc).norm());
+                near = (x - mc).norm() <= 100 * spread;
+            }
+            if (near)
+                pts.push_back(x);
+        }
         if (!pts.empty()) {
             Eigen::Vector3d m = Eigen::Vector3d::Zero();
             for (const auto& p : pts)
