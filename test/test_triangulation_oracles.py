@@ -124,10 +124,8 @@ def test_two_view_instances_are_many_and_varied(two_view_runs):
     assert 0 < np.sum(~_cat(runs, "exact_front")) < 0.2 * _cat(runs, "exact_front").size
 
 
-KNOWN_OPEN = ("open: near-degenerate two-view geometry (distant points over a short baseline, optimum at or "
-              "beyond infinity; optimum at a camera centre; cameras facing away with huge costs) ends in "
-              "STATUS_NUMERICAL_ERROR ('γ-region not contained in any trial box' or 'a box became too small'); "
-              "see the issue-3 note")
+KNOWN_OPEN = ("open: constrained optimum at a camera centre (the cost of the returned point is ill-conditioned "
+              "there) and cameras facing away (costs of 1e5–4e9 px²): see the issue-3 note")
 
 
 def _two_view_certified_and_honest(two_view_runs, kinds):
@@ -154,7 +152,6 @@ def test_two_view_every_instance_is_certified_and_honest(two_view_runs):
     _two_view_certified_and_honest(two_view_runs, [k for k in TWO_VIEW_KINDS if k != "distant"])
 
 
-@pytest.mark.xfail(strict=True, reason=KNOWN_OPEN)
 def test_two_view_distant_points_are_certified_and_honest(two_view_runs):
     _two_view_certified_and_honest(two_view_runs, ["distant"])
 

@@ -171,9 +171,17 @@ bool Search::tighten(Node& node, int rounds) {
 
 // A candidate point: kept if it is better by the true cost (and within the user's ratio bound),
 // polished first while polishes remain.
-void Search::offer(const Eigen::VectorXd& x, bool force) {
-    if (x.size() != P_.d || !x.allFinite())
+void Search::offer(const Eigen::VectorXd& xin, bool force) {
+    if (xin.size() != P_.d || !xin.allFinite())
         return;
+    // A relaxation minimiser on an inequality's boundary (a point at infinity: X₄ = 0) violates it by
+    // the solver's tolerance, and its true cost would be +inf: move it onto the boundary's right side.
+    Eigen::VectorXd x = xin;
+    for (const Inequality& q : P_.inequalities) {
+        const double v = q.a.dot(x) + q.a0, n2 = q.a.squaredNorm();
+        if (v < 0 && n2 > 0)
+            x -= (v - 1e-12 * (1 + std::abs(q.a0))) / n2 * q.a;
+    }
     double c = cost(P_, x);
     // Forced: polished whatever its cost (the root's relaxation minimiser may sit in a better basin than
     // the incumbent although it costs more itself), or the final polish of the incumbent.
