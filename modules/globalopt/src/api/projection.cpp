@@ -1,6 +1,7 @@
 // estimateProjectionGlobal and findHomographyGlobal (include/opencv2/globalopt/projection.hpp).
 #include "opencv2/globalopt/projection.hpp"
 
+#include "api/point_arrays.hpp"
 #include "api/report_fill.hpp"
 #include "problems/estimate_projection.hpp"
 
@@ -13,29 +14,6 @@ namespace cv {
 namespace globalopt {
 
 namespace {
-
-// N×k single channel, or N×1 / 1×N with k channels, CV_32F or CV_64F → N×k (Eigen, double).
-Eigen::MatrixXd pointRows(InputArray a, const char* name) {
-    Mat m = a.getMat();
-    if (m.empty())
-        CV_Error(Error::StsBadArg, cv::format("%s is empty", name));
-    if (m.depth() != CV_32F && m.depth() != CV_64F)
-        CV_Error(Error::StsBadArg, cv::format("%s must be CV_32F or CV_64F, got depth %d", name, m.depth()));
-    if (m.channels() > 1) {
-        if (m.dims != 2 || (m.rows != 1 && m.cols != 1))
-            CV_Error(Error::StsBadArg, cv::format("%s: a multi-channel array must be Nx1 or 1xN", name));
-        m = m.reshape(1, static_cast<int>(m.total()));
-    } else if (m.dims != 2) {
-        CV_Error(Error::StsBadArg, cv::format("%s must be NxK, Nx1xK or 1xNxK", name));
-    }
-    Mat d;
-    m.convertTo(d, CV_64F);
-    Eigen::MatrixXd out(d.rows, d.cols);
-    for (int r = 0; r < d.rows; ++r)
-        for (int c = 0; c < d.cols; ++c)
-            out(r, c) = d.at<double>(r, c);
-    return out;
-}
 
 Mat toMat(const Eigen::MatrixXd& H) {
     Mat out(static_cast<int>(H.rows()), static_cast<int>(H.cols()), CV_64F);
@@ -73,10 +51,6 @@ Mat findHomographyGlobal(InputArray srcPoints, InputArray dstPoints, int method,
         CV_Error(Error::StsBadArg, cv::format("srcPoints and dstPoints must hold the same number of points, got %d and %d",
                                               int(S.rows()), int(D.rows())));
     const int N = static_cast<int>(S.rows());
-    if (!S.allFinite())
-        CV_Error(Error::StsBadArg, "srcPoints has a non-finite entry");
-    if (!D.allFinite())
-        CV_Error(Error::StsBadArg, "dstPoints has a non-finite entry");
     if (N < 4)  // cv::findHomography raises too, whatever the method
         CV_Error(Error::StsBadArg, cv::format("srcPoints must hold at least 4 points, got %d", N));
     Mat inliers(N, 1, CV_8U, Scalar(1));

@@ -8,7 +8,6 @@
 #include "bnb/conic_builder.hpp"
 #include "conic/solver.hpp"
 
-#include <Eigen/SVD>
 
 #include <opencv2/core.hpp>
 
@@ -53,28 +52,6 @@ double reprojectionCost(const std::vector<Matrix34d>& P, const std::vector<Eigen
 }
 
 namespace {
-
-// True when every camera has the same centre (no parallax: the depth is not observable).
-bool commonCentre(const std::vector<Matrix34d>& P) {
-    Eigen::Vector4d C0;
-    for (size_t i = 0; i < P.size(); ++i) {
-        Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
-        M.topRows<3>() = P[i];
-        const Eigen::Vector4d C = Eigen::JacobiSVD<Eigen::Matrix4d>(M, Eigen::ComputeFullV).matrixV().col(3);
-        if (i == 0) {
-            C0 = C;
-            continue;
-        }
-        // Parallel homogeneous vectors: the 2×2 minors of [C0 C] vanish.
-        double minor = 0;
-        for (int a = 0; a < 4; ++a)
-            for (int b = a + 1; b < 4; ++b)
-                minor = std::max(minor, std::abs(C0[a] * C[b] - C0[b] * C[a]));
-        if (minor > 1e-9)
-            return false;
-    }
-    return true;
-}
 
 // DESIGN §5's fallback start: min Σ_i ‖ê_i(X)‖ over homogeneous X with every normalised depth
 // ĝ_i = P_i.row(2)·X/‖P_i.row(2)‖ ≥ 10⁻³/n, Σ ĝ_i = 1 and X₄ ≥ 0 (ê_i the residual times ĝ_i). Returns
@@ -187,7 +164,7 @@ PointSolution triangulatePoint(const std::vector<Matrix34d>& P, const std::vecto
     PointSolution out;
     const bnb::Norm norm = static_cast<bnb::Norm>(params.norm);
     try {
-        if (commonCentre(P)) {
+        if (camerasShareCentre(P)) {
             out.status = STATUS_INVALID_INPUT;
             out.message = "the cameras that see this point share one centre (no parallax)";
             out.timeTotal = std::chrono::duration<double>(Clock::now() - start).count();

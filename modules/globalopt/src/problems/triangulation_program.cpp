@@ -19,15 +19,11 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// The centre of a rank-3 camera: the generalised cross product of its rows (P·C = 0), unit norm.
-Eigen::Vector4d cameraCentre(const Matrix34d& P) {
-    auto minor = [&](int a, int b, int c) {
-        Eigen::Matrix3d M;
-        M << P.col(a), P.col(b), P.col(c);
-        return M.determinant();
-    };
-    Eigen::Vector4d C(minor(1, 2, 3), -minor(0, 2, 3), minor(0, 1, 3), -minor(0, 1, 2));
-    return C.normalized();
+Eigen::Vector3d mean(const std::vector<Eigen::Vector3d>& pts) {
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (const auto& p : pts)
+        m += p;
+    return m / double(pts.size());
 }
 
 // The cost of one residual under the norm, in pixels (px² for L2_L2).
@@ -53,6 +49,26 @@ double signFreeCost(bnb::Norm norm, const Matrix34d& Q, const Eigen::Vector2d& u
 }
 
 }  // namespace
+
+Eigen::Vector4d cameraCentre(const Matrix34d& P) {
+    auto minor = [&](int a, int b, int c) {
+        Eigen::Matrix3d M;
+        M << P.col(a), P.col(b), P.col(c);
+        return M.determinant();
+    };
+    Eigen::Vector4d C(minor(1, 2, 3), -minor(0, 2, 3), minor(0, 1, 3), -minor(0, 1, 2));
+    return C.normalized();
+}
+
+bool camerasShareCentre(const std::vector<Matrix34d>& P) {
+    const Eigen::Vector4d C0 = cameraCentre(P[0]);
+    for (size_t i = 1; i < P.size(); ++i) {
+        const Eigen::Vector4d C = cameraCentre(P[i]);
+        if ((C - C.dot(C0) * C0).norm() > 1e-10)
+            return false;
+    }
+    return true;
+}
 
 TriangulationProgram buildTriangulationProgram(const std::vector<Matrix34d>& P,
                                                const std::vector<Eigen::Vector2d>& uv, bnb::Norm norm,
@@ -87,10 +103,7 @@ TriangulationProgram buildTriangulationProgram(const std::vector<Matrix34d>& P,
                                 "view %d gives %g (X normalised to unit norm)",
                                 i, depth));
     }
-    bool allCoincide = true;
-    for (int i = 1; i < n && allCoincide; ++i)
-        allCoincide = (C[i] - C[i].dot(C[0]) * C[0]).norm() <= 1e-10;
-    if (allCoincide)
+    if (camerasShareCentre(P))
         CV_Error(Error::StsBadArg, "P: all camera centres coincide (no parallax): the point's depth is not "
                                    "observable");
 
@@ -112,10 +125,7 @@ TriangulationProgram buildTriangulationProgram(const std::vector<Matrix34d>& P,
             const Eigen::Vector3d x = Xn.head<3>() / Xn[3];
             bool near = pts.size() < 2;
             if (!near) {
-                Eigen::Vector3d mc = Eigen::Vector3d::Zero();
-                for (const auto& p : pts)
-                    mc += p;
-                mc /= double(pts.size());
+                const Eigen::Vector3d mc = mean(pts);
                 double spread = 0;
                 for (const auto& p : pts)
                     spread = std::max(spread, (p - mc).norm());
@@ -125,10 +135,7 @@ TriangulationProgram buildTriangulationProgram(const std::vector<Matrix34d>& P,
                 pts.push_back(x);
         }
         if (!pts.empty()) {
-            Eigen::Vector3d m = Eigen::Vector3d::Zero();
-            for (const auto& p : pts)
-                m += p;
-            m /= double(pts.size());
+            const Eigen::Vector3d m = mean(pts);
             double rms = 0;
             for (const auto& p : pts)
                 rms += (p - m).squaredNorm();

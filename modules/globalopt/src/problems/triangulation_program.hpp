@@ -66,6 +66,12 @@ TriangulationProgram buildTriangulationProgram(const std::vector<Matrix34d>& P,
                                                const Eigen::Vector4d& incumbent,
                                                const TriangulationProgramOptions& options = {});
 
+/// The centre of a rank-3 camera (P·C = 0: the generalised cross product of its rows), unit norm.
+Eigen::Vector4d cameraCentre(const Matrix34d& P);
+
+/// True when every camera has the same centre (no parallax: the depth is not observable). P non-empty.
+bool camerasShareCentre(const std::vector<Matrix34d>& P);
+
 /// X = T·(y, 1), in the caller's world frame.
 Eigen::Vector4d pointFromChart(const TriangulationProgram& tp, const Eigen::Vector3d& y);
 
