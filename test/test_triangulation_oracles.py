@@ -124,8 +124,8 @@ def test_two_view_instances_are_many_and_varied(two_view_runs):
     assert 0 < np.sum(~_cat(runs, "exact_front")) < 0.2 * _cat(runs, "exact_front").size
 
 
-KNOWN_OPEN = ("open: constrained optimum at a camera centre (the cost of the returned point is ill-conditioned "
-              "there) and cameras facing away (costs of 1e5–4e9 px²): see the issue-3 note")
+KNOWN_OPEN = ("open: a camera facing away with some point in front of all (optimum at that camera's centre, "
+              "costs of 1e7 px²): see the issue-3 note")
 
 
 def _two_view_certified_and_honest(two_view_runs, kinds):
@@ -362,7 +362,6 @@ def _near_camera_instances(name, count, n_views):
     return out
 
 
-@pytest.mark.xfail(strict=True, reason=KNOWN_OPEN)
 @pytest.mark.parametrize("norm,n_views", [("L2_L2", 2), ("L2_L2", 3), ("L2_L1", 2), ("L1_L1", 3)])
 def test_cheirality_point_just_in_front_of_a_camera(norm, n_views):
     p = _params(norm)
@@ -427,32 +426,43 @@ def test_cheirality_diverging_rays_two_views():
             assert c4 == pytest.approx(ours, rel=1e-6, abs=1e-9)
 
 
-@pytest.mark.xfail(strict=True, reason=KNOWN_OPEN)
-def test_cheirality_camera_facing_away():
+def _facing_away_instances(feasible, count):
     """One camera's matrix negated (the sign convention of P gone wrong): it projects as before but
-    its 'front' is the other side, so the point the data describe is behind it. Where no point is in
-    front of every camera (an LP decides) the only honest answer is STATUS_INFEASIBLE and NaN; where
-    some is, the result must be in front of all, certified, and no worse than multi-start."""
+    its 'front' is the other side, so the point the data describe is behind it. Instances where some
+    point (X₄ ≥ 0) is in front of every camera (an LP decides), or where none is."""
     rng = _rng("cheirality_facing_away")
-    p = _params("L2_L2")
-    seen_feasible = seen_infeasible = 0
-    while seen_feasible < 4 or seen_infeasible < 2:
+    out = []
+    while len(out) < count:
         n_views = int(rng.integers(3, 7))
         Ps = scenes.n_view_scene(rng, n_views, 0, spread=0.6)
         Xt = scenes.points_in_view(rng, Ps, 1, (2.0, 10.0))
         xs = scenes.observe(rng, Ps, Xt, 1.0)
         k = int(rng.integers(n_views))
         Ps[k] = -Ps[k]
-        _, feasible = G.cheirality_feasible(Ps)
-        if feasible and seen_feasible >= 4 or not feasible and seen_infeasible >= 2:
-            continue
+        if G.cheirality_feasible(Ps)[1] == feasible:
+            out.append((Ps, xs))
+    return out
+
+
+def test_cheirality_camera_facing_away_no_point_in_front():
+    """Where no point is in front of every camera the only honest answer is STATUS_INFEASIBLE
+    (certified: the message says so) and NaN."""
+    p = _params("L2_L2")
+    for Ps, xs in _facing_away_instances(False, 3):
         X3, rep = _solve(xs, Ps, p)
-        if not feasible:
-            seen_infeasible += 1
-            assert rep.itemStatus[0] == g.STATUS_INFEASIBLE, (rep.itemStatus[0], rep.itemMessage[0])
-            assert np.all(np.isnan(X3))
-            continue
-        seen_feasible += 1
+        assert rep.itemStatus[0] == g.STATUS_INFEASIBLE, (rep.itemStatus[0], rep.itemMessage[0])
+        assert "certified" in rep.itemMessage[0]
+        assert np.all(np.isnan(X3))
+
+
+@pytest.mark.xfail(strict=True, reason=KNOWN_OPEN)
+def test_cheirality_camera_facing_away():
+    """Where some point is in front of every camera, the result must be in front of all, certified,
+    and no worse than multi-start. (Open: the optimum is then often the limit at the facing-away
+    camera's centre, a 0/0 of its term, and costs are 1e7 px²; 2 of these 4 end NUMERICAL_ERROR.)"""
+    p = _params("L2_L2")
+    for Ps, xs in _facing_away_instances(True, 4):
+        X3, rep = _solve(xs, Ps, p)
         ms = L.multistart(Ps, [x[:, 0] for x in xs], "L2_L2")
         assert np.isfinite(ms.cost)
         assert rep.itemStatus[0] == g.STATUS_OPTIMAL, rep.itemMessage[0]

@@ -50,3 +50,9 @@ if(GLOBALOPT_BUILD_TESTS)
                              PROPERTIES TIMEOUT 600)
     endif()
 endif()
+
+# C++ micro-benchmarks (perf/): built with the tests, run by hand (see perf/README.md).
+if(GLOBALOPT_BUILD_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/perf/perf_socp.cpp)
+    add_executable(perf_socp ${CMAKE_CURRENT_SOURCE_DIR}/perf/perf_socp.cpp)
+    target_link_libraries(perf_socp PRIVATE opencv_globalopt_internal)
+endif()

@@ -9,6 +9,7 @@
 #include "conic/solver.hpp"
 
 
+#include <Eigen/LU>
 #include <opencv2/core.hpp>
 
 #include <chrono>
@@ -53,6 +54,88 @@ double reprojectionCost(const std::vector<Matrix34d>& P, const std::vector<Eigen
 
 namespace {
 
+// A constrained optimum at a camera centre (the point just in front of camera k, DESIGN §2's chart
+// degenerate there) is an infimum, not a minimum: along camera k's ray through its observation,
+// camera k's residual is 0 and the others' cost tends to their cost of the centre. A float point
+// that lands on the centre gets an arbitrary direction from camera k, so its cost can be far above
+// the certified bound (seen: 2.18 against 1.46). When X is that close to a centre, points on that
+// ray a little way out (10⁻¹⁰ to 10⁻³ of the scene's size) are tried and the cheapest kept: every
+// candidate's cost is computed, none is assumed. Returns the (possibly) moved point.
+Eigen::Vector4d pullOffCameraCentre(const std::vector<Matrix34d>& P, const std::vector<Eigen::Vector2d>& uv,
+                                    ErrorNorm norm, const Eigen::Vector4d& X, double& cost) {
+    if (!(std::abs(X[3]) > 0))
+        return X;
+    const Eigen::Vector3d x = X.head<3>() / X[3];
+    double scale = 0;
+    std::vector<Eigen::Vector3d> centres;
+    for (const Matrix34d& Pi : P) {
+        const Eigen::Vector4d c = cameraCentre(Pi);
+        if (!(std::abs(c[3]) > 0))
+            return X;  // an affine camera has no centre to be near
+        centres.push_back(c.head<3>() / c[3]);
+        scale = std::max(scale, (centres.back() - x).norm());
+    }
+    Eigen::Vector4d best = X;
+    for (size_t k = 0; k < P.size(); ++k) {
+        if (!((centres[k] - x).norm() <= 1e-4 * scale))
+            continue;
+        Eigen::Vector3d d = P[k].leftCols<3>().partialPivLu().solve(Eigen::Vector3d(uv[k][0], uv[k][1], 1.0));
+        if (!d.allFinite() || d.norm() == 0)
+            continue;
+        d.normalize();
+        if (P[k].row(2).head<3>().dot(d) < 0)
+            d = -d;  // in front of camera k
+        for (double t = 1e-10; t <= 1.5e-3; t *= 10) {
+            const Eigen::Vector3d y = centres[k] + t * scale * d;
+            const Eigen::Vector4d Y(y[0], y[1], y[2], 1.0);
+            const double c = reprojectionCost(P, uv, norm, Y);
+            if (c < cost) {
+                cost = c;
+                best = Y;
+            }
+        }
+    }
+    return best;
+}
+
+// Whether no point with X₄ ≥ 0 is strictly in front of every camera, certified. Those points form a
+// cone, so if there is one there is one on a face ‖X‖∞ = 1 of the box [−1, 1]³ × [0, 1]: on each of
+// its 7 faces (X_c = ±1, X₄ = 1) the LP max t s.t. ĝ_i(X) ≥ t (ĝ_i the normalised depths) must have a
+// certified bound max t < 0. (On the whole box max t = 0, at X = 0, which no bound can separate from
+// a feasible point.) socpStart's own infeasibility ray cannot be certified: its variables are
+// unbounded, so any rounding in the ray's residual spoils the Farkas check.
+bool certifiedNoPointInFront(const std::vector<Matrix34d>& P) {
+    for (int face = 0; face < 7; ++face) {
+        const int fixed = face / 2;
+        const double value = face == 6 ? 1.0 : (face % 2 ? -1.0 : 1.0);
+        bnb::ConicBuilder B;
+        for (int c = 0; c < 4; ++c)
+            B.addVariable(c < 3 ? -1.0 : 0.0, 1.0);
+        const int t = B.addVariable(-1.0, 1.0, -1.0);  // minimise −t
+        for (int c = 0; c < 4; ++c) {  // the box, imposed (a builder's bounds only state where it holds)
+            if (c == (face == 6 ? 3 : fixed)) {
+                B.addEquality(bnb::AffineExpr().add(c, 1.0).plus(-value));
+                continue;
+            }
+            B.addNonneg(bnb::AffineExpr().add(c, 1.0).plus(c == 3 ? 0.0 : 1.0));
+            B.addNonneg(bnb::AffineExpr().add(c, -1.0).plus(1.0));
+        }
+        for (const Matrix34d& Pi : P) {
+            const double s = 1.0 / Pi.row(2).norm();
+            bnb::AffineExpr g;
+            for (int c = 0; c < 4; ++c)
+                g.add(c, s * Pi(2, c));
+            B.addNonneg(g.add(t, -1.0));
+        }
+        conic::Solution sol;
+        conic::Info info;
+        conic::solve(B.finish(), sol, info);
+        if (!(info.lowerBound > 0))  // min −t > 0 on this face: every X on it is behind some camera
+            return false;
+    }
+    return true;
+}
+
 // DESIGN §5's fallback start: min Σ_i ‖ê_i(X)‖ over homogeneous X with every normalised depth
 // ĝ_i = P_i.row(2)·X/‖P_i.row(2)‖ ≥ 10⁻³/n, Σ ĝ_i = 1 and X₄ ≥ 0 (ê_i the residual times ĝ_i). Returns
 // false with *infeasible set when no X is in front of every camera (certified).
@@ -86,7 +169,7 @@ bool socpStart(const std::vector<Matrix34d>& P, const std::vector<Eigen::Vector2
     conic::Info info;
     conic::solve(B.finish(), sol, info);
     if (info.status == conic::Status::PRIMAL_INFEASIBLE) {
-        *infeasible = info.infeasibilityCertified;
+        *infeasible = info.infeasibilityCertified || certifiedNoPointInFront(P);
         return false;
     }
     if (sol.x.size() < 4)
@@ -232,13 +315,18 @@ PointSolution triangulatePoint(const std::vector<Matrix34d>& P, const std::vecto
                 out.X = X;
                 out.cost = reprojectionCost(P, uv, params.norm, X);
             }
+            out.X = pullOffCameraCentre(P, uv, params.norm, out.X, out.cost);
         }
         out.lowerBound = r.lowerBound == kInf ? kInf : r.lowerBound * tp.costScale;
         if (std::isfinite(out.cost) && out.lowerBound > out.cost)
             out.lowerBound = out.cost;
         if (out.status == STATUS_OPTIMAL &&
             !(out.cost - out.lowerBound <= std::max(params.absTol, params.relTol * out.cost) * (1 + 1e-9)))
+        {
             out.status = STATUS_NUMERICAL_ERROR;  // the pixel re-evaluation disagrees beyond rounding
+            out.message = "the cost re-evaluated at the returned point exceeds the certified bound by more "
+                          "than the tolerance";
+        }
     } catch (const cv::Exception& e) {
         out = PointSolution();
         out.status = STATUS_INVALID_INPUT;

@@ -1,0 +1,59 @@
+// Micro-benchmark of the conic solver on CBF files: per file, the median over repeats of the
+// setup (shape analysis) and solve times, and of the solve's phases. Usage:
+//     perf_socp [--repeat N] file.cbf ...
+// bench/socp.py is the benchmark against other solvers; this is for profiling the solver alone
+// (e.g. under `perf record`), without Python in the samples.
+#include "conic/cbf.hpp"
+#include "conic/solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+using namespace cv::globalopt::conic;
+
+namespace {
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0 : v[v.size() / 2];
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+    int repeat = 50;
+    std::vector<std::string> files;
+    for (int i = 1; i < argc; ++i) {
+        if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc)
+            repeat = std::max(1, std::atoi(argv[++i]));
+        else
+            files.push_back(argv[i]);
+    }
+    if (files.empty()) {
+        std::fprintf(stderr, "usage: perf_socp [--repeat N] file.cbf ...\n");
+        return 2;
+    }
+    std::printf("%-40s %5s %5s %9s %9s %9s %9s %9s\n", "file", "dim", "iter", "setup_us", "solve_us",
+                "kkt_us", "scale_us", "total_us");
+    for (const std::string& f : files) {
+        const Problem p = readCbf(f);
+        std::vector<double> setup, solve, kkt, scale;
+        Info info;
+        for (int r = 0; r < repeat; ++r) {
+            Solver s(p);
+            s.solve();
+            info = s.info();
+            setup.push_back(1e6 * info.timeSetup);
+            solve.push_back(1e6 * info.timeTotal);
+            kkt.push_back(1e6 * info.timeKkt);
+            scale.push_back(1e6 * info.timeScaling);
+        }
+        const std::string name = f.substr(f.find_last_of('/') + 1);
+        std::printf("%-40s %5d %5d %9.1f %9.1f %9.1f %9.1f %9.1f  %s\n", name.c_str(), info.kktDimension,
+                    info.iterations, median(setup), median(solve), median(kkt), median(scale),
+                    median(setup) + median(solve), statusName(info.status));
+    }
+    return 0;
+}
