@@ -124,9 +124,6 @@ def test_two_view_instances_are_many_and_varied(two_view_runs):
     assert 0 < np.sum(~_cat(runs, "exact_front")) < 0.2 * _cat(runs, "exact_front").size
 
 
-KNOWN_OPEN = ("open: a camera facing away with some point in front of all (optimum at that camera's centre, "
-              "costs of 1e7 px²): see the issue-3 note")
-
 
 def _two_view_certified_and_honest(two_view_runs, kinds):
     p, runs = two_view_runs
@@ -455,11 +452,10 @@ def test_cheirality_camera_facing_away_no_point_in_front():
         assert np.all(np.isnan(X3))
 
 
-@pytest.mark.xfail(strict=True, reason=KNOWN_OPEN)
 def test_cheirality_camera_facing_away():
     """Where some point is in front of every camera, the result must be in front of all, certified,
-    and no worse than multi-start. (Open: the optimum is then often the limit at the facing-away
-    camera's centre, a 0/0 of its term, and costs are 1e7 px²; 2 of these 4 end NUMERICAL_ERROR.)"""
+    and no worse than multi-start. The optimum is then often the limit at the facing-away camera's
+    centre (a 0/0 of its term) and costs are ~1e7 px²."""
     p = _params("L2_L2")
     for Ps, xs in _facing_away_instances(True, 4):
         X3, rep = _solve(xs, Ps, p)

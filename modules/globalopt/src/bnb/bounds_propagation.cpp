@@ -112,7 +112,7 @@ bool propagateBounds(const BranchingSet& set, NodeBox& box, bool clampNonNegativ
     return true;
 }
 
-int chooseSplit(const BranchingSet& set, const NodeBox& box, const NodeBox* root) {
+int chooseSplit(const BranchingSet& set, const NodeBox& box) {
     checkSet(set);
     checkBoxSizes(set, box, false);
     int best = -1;
@@ -122,8 +122,7 @@ int chooseSplit(const BranchingSet& set, const NodeBox& box, const NodeBox* root
             CV_Error(Error::StsBadArg, cv::format("box bounds of branching term %d must be finite with "
                                                   "L <= U and U > 0, got [%g, %g]",
                                                   b, box.L[b], box.U[b]));
-        const double floor = root && b < static_cast<int>(root->U.size()) ? 1e-6 * root->U[b] : 0.0;
-        const double rel = (box.U[b] - box.L[b]) / std::max(box.U[b], floor);
+        const double rel = (box.U[b] - box.L[b]) / box.U[b];
         if (rel > bestWidth) {
             bestWidth = rel;
             best = b;

@@ -27,14 +27,9 @@ bool propagateBounds(const BranchingSet& set, NodeBox& box, bool clampNonNegativ
 
 /// The term of B with the largest relative width (U_b − L_b)/U_b (absolute widths depend on each
 /// camera's arbitrary scale, §4); the first such in pivot order on ties; −1 when B is empty.
-/// With the root box given, the width is relative to max(U_b, 10⁻⁶·root U_b) instead: an interval
-/// that has shrunk towards 0 (a denominator whose infimum is 0 at the optimum — the point tends to
-/// that camera's centre, where its term is 0/0) keeps a relative width near 1 however often it is
-/// split, and would take every split while the others' boxes stay wide (seen: "a box became too
-/// small to split" with the bound stuck at 0).
 /// Throws cv::Exception naming the argument for wrong box sizes or a B bound with U_b ≤ 0, U_b < L_b
 /// or a non-finite one.
-int chooseSplit(const BranchingSet& set, const NodeBox& box, const NodeBox* root = nullptr);
+int chooseSplit(const BranchingSet& set, const NodeBox& box);
 
 /// The split point of [L, U]: the relaxation's value clamped to [L + α(U − L), U − α(U − L)] (§4;
 /// α = 0.5 is bisection, measured never worse than the original toolbox's 0.2). The paper's

@@ -365,7 +365,7 @@ void Search::run(const Eigen::VectorXd& x0) {
             message = "timeLimit reached";
             break;
         }
-        const int b = chooseSplit(set_, nodes[top].box, &nodes[0].box);
+        const int b = chooseSplit(set_, nodes[top].box);
         if (b < 0) {
             status = STATUS_NUMERICAL_ERROR;
             message = "the relaxation of an unbranchable (convex) problem did not close the gap";

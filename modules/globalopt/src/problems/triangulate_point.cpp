@@ -54,40 +54,60 @@ double reprojectionCost(const std::vector<Matrix34d>& P, const std::vector<Eigen
 
 namespace {
 
-// A constrained optimum at a camera centre (the point just in front of camera k, DESIGN §2's chart
-// degenerate there) is an infimum, not a minimum: along camera k's ray through its observation,
-// camera k's residual is 0 and the others' cost tends to their cost of the centre. A float point
-// that lands on the centre gets an arbitrary direction from camera k, so its cost can be far above
-// the certified bound (seen: 2.18 against 1.46). When X is that close to a centre, points on that
-// ray a little way out (10⁻¹⁰ to 10⁻³ of the scene's size) are tried and the cheapest kept: every
-// candidate's cost is computed, none is assumed. Returns the (possibly) moved point.
-Eigen::Vector4d pullOffCameraCentre(const std::vector<Matrix34d>& P, const std::vector<Eigen::Vector2d>& uv,
-                                    ErrorNorm norm, const Eigen::Vector4d& X, double& cost) {
+// The centres of the cameras (Euclidean) and the scene's size seen from X (the largest distance from X
+// to a centre). False when X is at infinity or a camera is affine (no centre to be near).
+bool centresAround(const std::vector<Matrix34d>& P, const Eigen::Vector4d& X, std::vector<Eigen::Vector3d>& centres,
+                   double& scale) {
     if (!(std::abs(X[3]) > 0))
-        return X;
+        return false;
     const Eigen::Vector3d x = X.head<3>() / X[3];
-    double scale = 0;
-    std::vector<Eigen::Vector3d> centres;
+    scale = 0;
+    centres.clear();
     for (const Matrix34d& Pi : P) {
         const Eigen::Vector4d c = cameraCentre(Pi);
         if (!(std::abs(c[3]) > 0))
-            return X;  // an affine camera has no centre to be near
+            return false;
         centres.push_back(c.head<3>() / c[3]);
         scale = std::max(scale, (centres.back() - x).norm());
     }
-    Eigen::Vector4d best = X;
+    return true;
+}
+
+// The point at distance t from camera k's centre on its ray through its observation, in front of it.
+bool onCentreRay(const Matrix34d& Pk, const Eigen::Vector2d& uvk, const Eigen::Vector3d& centre, double t,
+                 Eigen::Vector4d& Y) {
+    Eigen::Vector3d d = Pk.leftCols<3>().partialPivLu().solve(Eigen::Vector3d(uvk[0], uvk[1], 1.0));
+    if (!d.allFinite() || d.norm() == 0)
+        return false;
+    d.normalize();
+    if (Pk.row(2).head<3>().dot(d) < 0)
+        d = -d;
+    const Eigen::Vector3d y = centre + t * d;
+    Y = Eigen::Vector4d(y[0], y[1], y[2], 1.0);
+    return true;
+}
+
+// A constrained optimum at a camera centre (the point just in front of camera k) is an infimum, not
+// a minimum: along camera k's ray through its observation, camera k's residual is 0 and the others'
+// cost tends to their cost of the centre. A float point that lands on the centre gets an arbitrary
+// direction from camera k, so its cost can be far above the certified bound (seen: 2.18 against
+// 1.46). When X is that close to a centre, points on that ray a little way out (10⁻¹⁰ to 10⁻³ of the
+// scene's size) are tried and the cheapest kept: every candidate's cost is computed, none is assumed.
+// Returns the (possibly) moved point.
+Eigen::Vector4d pullOffCameraCentre(const std::vector<Matrix34d>& P, const std::vector<Eigen::Vector2d>& uv,
+                                    ErrorNorm norm, const Eigen::Vector4d& X, double& cost) {
+    std::vector<Eigen::Vector3d> centres;
+    double scale = 0;
+    if (!centresAround(P, X, centres, scale))
+        return X;
+    const Eigen::Vector3d x = X.head<3>() / X[3];
+    Eigen::Vector4d best = X, Y;
     for (size_t k = 0; k < P.size(); ++k) {
         if (!((centres[k] - x).norm() <= 1e-4 * scale))
             continue;
-        Eigen::Vector3d d = P[k].leftCols<3>().partialPivLu().solve(Eigen::Vector3d(uv[k][0], uv[k][1], 1.0));
-        if (!d.allFinite() || d.norm() == 0)
-            continue;
-        d.normalize();
-        if (P[k].row(2).head<3>().dot(d) < 0)
-            d = -d;  // in front of camera k
         for (double t = 1e-10; t <= 1.5e-3; t *= 10) {
-            const Eigen::Vector3d y = centres[k] + t * scale * d;
-            const Eigen::Vector4d Y(y[0], y[1], y[2], 1.0);
+            if (!onCentreRay(P[k], uv[k], centres[k], t * scale, Y))
+                break;
             const double c = reprojectionCost(P, uv, norm, Y);
             if (c < cost) {
                 cost = c;
@@ -96,6 +116,27 @@ Eigen::Vector4d pullOffCameraCentre(const std::vector<Matrix34d>& P, const std::
         }
     }
     return best;
+}
+
+// The point the program is built at (its chart and its scaling: every camera's depth there is 1).
+// A start at a camera centre (the constrained optimum of a camera facing away, seen) has depth ~1e-10
+// in that camera, whose scaled matrix is then ~1e10 and every relaxation garbage: the program is built
+// at 10⁻² of the scene's size out along that camera's ray instead — a worse but well-scaled start; the
+// search finds the better points near the centre itself.
+Eigen::Vector4d scalingPoint(const std::vector<Matrix34d>& P, const std::vector<Eigen::Vector2d>& uv, ErrorNorm norm,
+                             const Eigen::Vector4d& X) {
+    std::vector<Eigen::Vector3d> centres;
+    double scale = 0;
+    if (!centresAround(P, X, centres, scale))
+        return X;
+    const Eigen::Vector3d x = X.head<3>() / X[3];
+    Eigen::Vector4d Y;
+    for (size_t k = 0; k < P.size(); ++k)
+        if ((centres[k] - x).norm() <= 1e-3 * scale)
+            for (double t = 1e-2; t >= 1e-4; t /= 10)
+                if (onCentreRay(P[k], uv[k], centres[k], t * scale, Y) && std::isfinite(reprojectionCost(P, uv, norm, Y)))
+                    return Y;
+    return X;
 }
 
 // Whether no point with X₄ ≥ 0 is strictly in front of every camera, certified. Those points form a
@@ -277,6 +318,8 @@ PointSolution triangulatePoint(const std::vector<Matrix34d>& P, const std::vecto
         }
         out.timePolish = std::chrono::duration<double>(Clock::now() - tPolish).count();
         out.localCost = reprojectionCost(P, uv, params.norm, X);
+        const Eigen::Vector4d Xlocal = X;
+        X = scalingPoint(P, uv, params.norm, X);
         tp = buildTriangulationProgram(P, uv, norm, X);
         out.timeInit = std::chrono::duration<double>(Clock::now() - start).count() - out.timePolish;
 
@@ -314,6 +357,10 @@ PointSolution triangulatePoint(const std::vector<Matrix34d>& P, const std::vecto
             if (!std::isfinite(out.cost)) {  // rounding put it on a principal plane: keep the start
                 out.X = X;
                 out.cost = reprojectionCost(P, uv, params.norm, X);
+            }
+            if (out.localCost < out.cost) {  // never above the local solution (the search began elsewhere)
+                out.X = Xlocal;
+                out.cost = out.localCost;
             }
             out.X = pullOffCameraCentre(P, uv, params.norm, out.X, out.cost);
         }
