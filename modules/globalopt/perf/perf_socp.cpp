@@ -1,6 +1,8 @@
 // Micro-benchmark of the conic solver on CBF files: per file, the median over repeats of the
 // setup (shape analysis) and solve times, and of the solve's phases. Usage:
-//     perf_socp [--repeat N] file.cbf ...
+//     perf_socp [--repeat N] [--answers] file.cbf ...
+// --answers adds a line per file with what the solver computed (factor size, work, objectives and
+// certified bound to full precision), to check that a faster solver still gives the same answers.
 // bench/socp.py is the benchmark against other solvers; this is for profiling the solver alone
 // (e.g. under `perf record`), without Python in the samples.
 #include "conic/cbf.hpp"
@@ -24,15 +26,18 @@ double median(std::vector<double> v) {
 
 int main(int argc, char** argv) {
     int repeat = 50;
+    bool answers = false;
     std::vector<std::string> files;
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc)
             repeat = std::max(1, std::atoi(argv[++i]));
+        else if (!std::strcmp(argv[i], "--answers"))
+            answers = true;
         else
             files.push_back(argv[i]);
     }
     if (files.empty()) {
-        std::fprintf(stderr, "usage: perf_socp [--repeat N] file.cbf ...\n");
+        std::fprintf(stderr, "usage: perf_socp [--repeat N] [--answers] file.cbf ...\n");
         return 2;
     }
     std::printf("%-40s %5s %5s %9s %9s %9s %9s %9s\n", "file", "dim", "iter", "setup_us", "solve_us",
@@ -54,6 +59,10 @@ int main(int argc, char** argv) {
         std::printf("%-40s %5d %5d %9.1f %9.1f %9.1f %9.1f %9.1f  %s\n", name.c_str(), info.kktDimension,
                     info.iterations, median(setup), median(solve), median(kkt), median(scale),
                     median(setup) + median(solve), statusName(info.status));
+        if (answers)
+            std::printf("    nnzL %d  factorizations %d  solves %d  pobj %.17g  dobj %.17g  lb %.17g\n",
+                        info.factorNonzeros, info.factorizations, info.triangularSolves,
+                        info.primalObjective, info.dualObjective, info.lowerBound);
     }
     return 0;
 }

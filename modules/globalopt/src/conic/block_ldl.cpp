@@ -2,6 +2,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace cv {
@@ -13,81 +14,160 @@ void BlockLdl::analyse(int n, const std::vector<int>& colStart, const std::vecto
     n_ = n;
     s_ = trailing;
     n1_ = n - trailing;
-    std::vector<int> p11(n1_ + 1, 0), i11;
-    map11_.clear();
+    // The first n₁ columns hold exactly K₁₁ (upper triangle: rows ≤ column), so K₁₁ is a prefix of
+    // the pattern and of the values.
+    const std::vector<int> p11(colStart.begin(), colStart.begin() + n1_ + 1);
+    const std::vector<int> i11(rowIndex.begin(), rowIndex.begin() + colStart[n1_]);
     row12_.clear(), col12_.clear(), idx12_.clear();
     row22_.clear(), col22_.clear(), idx22_.clear();
-    for (int j = 0; j < n; ++j)
+    for (int j = n1_; j < n; ++j)
         for (int q = colStart[j]; q < colStart[j + 1]; ++q) {
             const int i = rowIndex[q];
-            if (j < n1_) {
-                i11.push_back(i);
-                map11_.push_back(q);
-                p11[j + 1]++;
-            } else if (i < n1_) {
+            if (i < n1_)
                 row12_.push_back(i), col12_.push_back(j - n1_), idx12_.push_back(q);
-            } else {
+            else
                 row22_.push_back(i - n1_), col22_.push_back(j - n1_), idx22_.push_back(q);
-            }
         }
-    for (int j = 0; j < n1_; ++j) p11[j + 1] += p11[j];
     sparse_.analyse(n1_, p11, i11);
-    kx11_.assign(map11_.size(), 0.0);
-    W_.setZero(n1_, s_);
-    WD_.setZero(n1_, s_);
+
+    // The stored rows of W: the rows of K₁₂ closed under elimination-tree parents (a parent comes
+    // after its child, so one ascending pass closes the set).
+    const std::vector<int>& parent = sparse_.etree();
+    std::vector<int> stored(n1_, -1);
+    for (int i : row12_) stored[i] = 0;
+    rows_.clear();
+    for (int i = 0; i < n1_; ++i)
+        if (stored[i] >= 0) {
+            stored[i] = static_cast<int>(rows_.size());
+            rows_.push_back(i);
+            if (parent[i] >= 0) stored[parent[i]] = 0;
+        }
+    for (int& i : row12_) i = stored[i];
+    // L(r, i) ≠ 0 makes r an ancestor of i, so the targets of a stored row's column are stored too.
+    const std::vector<int>& Lp = sparse_.colStart();
+    const std::vector<int>& Li = sparse_.rowIndex();
+    lStart_.assign(1, 0);
+    lTarget_.clear();
+    for (int i : rows_) {
+        for (int q = Lp[i]; q < Lp[i + 1]; ++q) {
+            CV_Assert(stored[Li[q]] >= 0);
+            lTarget_.push_back(stored[Li[q]]);
+        }
+        lStart_.push_back(static_cast<int>(lTarget_.size()));
+    }
+    W_.setZero(rows_.size(), s_);
+    dinvRows_.assign(rows_.size(), 0.0);
     S_.setZero(s_, s_);
     D2inv_.setZero(s_);
-    t1_.setZero(n1_);
-    t2_.setZero(s_);
+    t2_.assign(s_, 0.0);
 }
 
-int BlockLdl::nonzerosL() const { return sparse_.nonzerosL() + n1_ * s_ + s_ * (s_ - 1) / 2; }
+int BlockLdl::nonzerosL() const {
+    return sparse_.nonzerosL() + static_cast<int>(rows_.size()) * s_ + s_ * (s_ - 1) / 2;
+}
 
 template <int S>
-void BlockLdl::forwardRows(const std::vector<int>& Lp, const std::vector<int>& Li, const std::vector<double>& Lx) {
-    // W ← L₁₁⁻¹W by columns of L: row Li[q] of W −= L(Li[q], i)·row i. S = 0: runtime length.
+void BlockLdl::forwardRows() {
+    // W ← L₁₁⁻¹W by columns of L: row Li[q] of W −= L(Li[q], i)·row i.
     const int s = S > 0 ? S : s_;
+    const std::vector<int>& Lp = sparse_.colStart();
+    const std::vector<double>& Lx = sparse_.values();
     double* W = W_.data();
-    for (int i = 0; i < n1_; ++i) {
-        const double* wi = W + static_cast<size_t>(i) * s;
-        bool any = false;
-        for (int c = 0; c < s; ++c) any |= wi[c] != 0;
-        if (!any) continue;
-        for (int q = Lp[i]; q < Lp[i + 1]; ++q) {
-            double* wr = W + static_cast<size_t>(Li[q]) * s;
-            const double l = Lx[q];
-            for (int c = 0; c < s; ++c) wr[c] -= l * wi[c];
+    for (size_t k = 0; k < rows_.size(); ++k) {
+        const double* wk = W + k * s;
+        const double* l = Lx.data() + Lp[rows_[k]] - lStart_[k];
+        for (int q = lStart_[k]; q < lStart_[k + 1]; ++q) {
+            double* wr = W + static_cast<size_t>(lTarget_[q]) * s;
+            const double lq = l[q];
+            for (int c = 0; c < s; ++c) wr[c] -= lq * wk[c];
         }
     }
 }
 
+template <int S>
+void BlockLdl::schurUpdate() {
+    // lower part of S −= Wᵀ D₁⁻¹ W (S is column-major). Four rows of W at a time: each entry of S is
+    // loaded and stored once per four rank-one terms (one at a time, the loads and stores of S bound
+    // the loop, twice as slow).
+    constexpr int kRows = 4;
+    const int s = S > 0 ? S : s_;
+    const double* W = W_.data();
+    double* Sd = S_.data();
+    const size_t r = rows_.size();
+    size_t k = 0;
+    for (; k + kRows <= r; k += kRows) {
+        const double* w = W + k * s;
+        const double* d = dinvRows_.data() + k;
+        for (int b = 0; b < s; ++b) {
+            const double w0 = d[0] * w[b], w1 = d[1] * w[s + b], w2 = d[2] * w[2 * s + b],
+                         w3 = d[3] * w[3 * s + b];
+            for (int a = b; a < s; ++a) {
+                double v = Sd[a + b * s];  // the same sums as one row at a time
+                v -= w[a] * w0;
+                v -= w[s + a] * w1;
+                v -= w[2 * s + a] * w2;
+                v -= w[3 * s + a] * w3;
+                Sd[a + b * s] = v;
+            }
+        }
+    }
+    for (; k < r; ++k) {
+        const double* w = W + k * s;
+        for (int b = 0; b < s; ++b) {
+            const double wb = dinvRows_[k] * w[b];
+            for (int a = b; a < s; ++a) Sd[a + b * s] -= w[a] * wb;
+        }
+    }
+}
+
+template <int S>
+void BlockLdl::solveCoupling(double* x) const {
+    // x = (D₁⁻¹L₁₁⁻¹b₁, b₂) on entry; x₂ ← L₂₂⁻ᵀD₂⁻¹L₂₂⁻¹(x₂ − Wᵀx₁), then x₁ −= D₁⁻¹W x₂ (the
+    // caller's backward solve finishes x₁). x₂ is worked on in a local copy: through x it would
+    // alias x₁, and the compiler would reload and store it for every row of W.
+    const int s = S > 0 ? S : s_;
+    double local[S > 0 ? S : 1];
+    double* x2 = S > 0 ? local : t2_.data();
+    std::copy(x + n1_, x + n1_ + s, x2);
+    const double* W = W_.data();
+    for (size_t k = 0; k < rows_.size(); ++k) {
+        const double* wk = W + k * s;
+        const double xk = x[rows_[k]];
+        for (int c = 0; c < s; ++c) x2[c] -= wk[c] * xk;
+    }
+    for (int k = 0; k < s; ++k)
+        for (int j = 0; j < k; ++j) x2[k] -= S_(k, j) * x2[j];
+    for (int k = 0; k < s; ++k) x2[k] *= D2inv_[k];
+    for (int k = s - 1; k >= 0; --k)
+        for (int r = k + 1; r < s; ++r) x2[k] -= S_(r, k) * x2[r];
+    for (size_t k = 0; k < rows_.size(); ++k) {
+        const double* wk = W + k * s;
+        double t = 0;
+        for (int c = 0; c < s; ++c) t += wk[c] * x2[c];
+        x[rows_[k]] -= dinvRows_[k] * t;
+    }
+    std::copy(x2, x2 + s, x + n1_);
+}
+
 int BlockLdl::factor(const std::vector<double>& Kx, const std::vector<int>& sign, double eps, double delta) {
-    for (size_t q = 0; q < map11_.size(); ++q) kx11_[q] = Kx[map11_[q]];
-    int replaced = sparse_.factor(kx11_.data(), sign.data(), eps, delta);
+    int replaced = sparse_.factor(Kx.data(), sign.data(), eps, delta);
     if (s_ == 0) return replaced;
 
     // W ← L₁₁⁻¹ K₁₂, column of L by column (each entry an axpy of a dense row of length s)
     W_.setZero();
     for (size_t q = 0; q < idx12_.size(); ++q) W_(row12_[q], col12_[q]) = Kx[idx12_[q]];
-    const std::vector<int>& Lp = sparse_.colStart();
-    const std::vector<int>& Li = sparse_.rowIndex();
-    const std::vector<double>& Lx = sparse_.values();
     const std::vector<double>& Dinv = sparse_.inverseDiagonal();
+    for (size_t k = 0; k < rows_.size(); ++k) dinvRows_[k] = Dinv[rows_[k]];
+    // S = K₂₂ − Wᵀ D₁⁻¹ W (lower part; K₂₂ comes as its upper triangle)
+    S_.setZero();
+    for (size_t q = 0; q < idx22_.size(); ++q) S_(col22_[q], row22_[q]) = Kx[idx22_[q]];
     const int s = s_;
     switch (s) {  // fixed-size rows for the shapes that matter (3: triangulation, 11: resection)
-    case 3: forwardRows<3>(Lp, Li, Lx); break;
-    case 8: forwardRows<8>(Lp, Li, Lx); break;
-    case 11: forwardRows<11>(Lp, Li, Lx); break;
-    default: forwardRows<0>(Lp, Li, Lx); break;
+    case 3: forwardRows<3>(), schurUpdate<3>(); break;
+    case 8: forwardRows<8>(), schurUpdate<8>(); break;
+    case 11: forwardRows<11>(), schurUpdate<11>(); break;
+    default: forwardRows<0>(), schurUpdate<0>(); break;
     }
-    // S = K₂₂ − Wᵀ D₁⁻¹ W
-    S_.setZero();
-    for (size_t q = 0; q < idx22_.size(); ++q) {
-        S_(row22_[q], col22_[q]) = Kx[idx22_[q]];
-        S_(col22_[q], row22_[q]) = Kx[idx22_[q]];
-    }
-    for (int i = 0; i < n1_; ++i) WD_.row(i) = W_.row(i) * Dinv[i];
-    S_.noalias() -= W_.transpose() * WD_;
 
     // dense LDLᵀ of S in place: strictly lower part holds L₂₂, D₂⁻¹ separately
     for (int k = 0; k < s; ++k) {
@@ -114,20 +194,14 @@ void BlockLdl::solve(double* x) const {
         sparse_.solve(x);
         return;
     }
-    const int s = s_;
-    Eigen::Map<Eigen::VectorXd> x1(x, n1_), x2(x + n1_, s);
     sparse_.forwardSolve(x);
     sparse_.diagonalSolve(x);  // x₁ = D₁⁻¹L₁₁⁻¹b₁
-    x2.noalias() -= W_.transpose() * x1;
-    for (int k = 0; k < s; ++k)
-        for (int j = 0; j < k; ++j) x2[k] -= S_(k, j) * x2[j];
-    for (int k = 0; k < s; ++k) x2[k] *= D2inv_[k];
-    for (int k = s - 1; k >= 0; --k)
-        for (int r = k + 1; r < s; ++r) x2[k] -= S_(r, k) * x2[r];
-    // x₁ ← L₁₁⁻ᵀ (x₁ − D₁⁻¹ W x₂)
-    t1_.noalias() = W_ * x2;
-    const std::vector<double>& Dinv = sparse_.inverseDiagonal();
-    for (int i = 0; i < n1_; ++i) x1[i] -= Dinv[i] * t1_[i];
+    switch (s_) {
+    case 3: solveCoupling<3>(x); break;
+    case 8: solveCoupling<8>(x); break;
+    case 11: solveCoupling<11>(x); break;
+    default: solveCoupling<0>(x); break;
+    }
     sparse_.backwardSolve(x);
 }
 

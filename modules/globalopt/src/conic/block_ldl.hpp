@@ -4,9 +4,12 @@
 //     K = [K₁₁ K₁₂; K₂₁ K₂₂] = [L₁₁ 0; L₂₁ L₂₂] [D₁ 0; 0 D₂] [L₁₁ᵀ L₂₁ᵀ; 0 L₂₂ᵀ].
 //
 // K₁₁ (per-term blocks) is factored by the sparse up-looking LDLᵀ; W = L₁₁⁻¹K₁₂ (so L₂₁ = WᵀD₁⁻¹)
-// is kept dense, N₁×s, and the Schur complement S = K₂₂ − WᵀD₁⁻¹W is one small dense GEMM and a
-// dense LDLᵀ. The flops are those of the sparse factor, but the part that dominates — every term
-// updating the shared block — runs on contiguous rows instead of scattered indices.
+// is kept as dense rows of length s, and the Schur complement S = K₂₂ − WᵀD₁⁻¹W is a small dense
+// update and a dense LDLᵀ. The flops are those of the sparse factor, but the part that dominates —
+// every term updating the shared block — runs on contiguous rows instead of scattered indices.
+// Row i of W can only be nonzero if i is a row of K₁₂ or an elimination-tree ancestor of one (the
+// forward solve only propagates along the tree), so only those rows are stored and visited: a
+// term's variables that do not touch the shared block cost nothing there.
 // With s = 0 it is just the sparse factorisation.
 #pragma once
 
@@ -34,20 +37,27 @@ public:
     int nonzerosL() const;
 
 private:
+    // The loops over the stored rows of W, with the row length fixed at compile time for the shapes
+    // that matter (S = 0: runtime length s).
     template <int S>
-    void forwardRows(const std::vector<int>& Lp, const std::vector<int>& Li, const std::vector<double>& Lx);
+    void forwardRows();
+    template <int S>
+    void schurUpdate();
+    template <int S>
+    void solveCoupling(double* x) const;
 
     int n_ = 0, s_ = 0, n1_ = 0;
     SparseLdl sparse_;
-    std::vector<int> map11_;                      // K₁₁ storage slot → Kx index
-    std::vector<int> row12_, col12_, idx12_;      // K₁₂ entries: (row < n₁, column in block 2, Kx index)
+    std::vector<int> row12_, col12_, idx12_;      // K₁₂ entries: (stored row of W, column in block 2, Kx index)
     std::vector<int> row22_, col22_, idx22_;      // K₂₂ upper entries
-    std::vector<double> kx11_;
+    std::vector<int> rows_;                       // the rows of W that are stored, ascending
+    std::vector<int> lStart_, lTarget_;           // per stored row i: the stored rows of L(:, i)'s entries
     using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-    RowMatrix W_, WD_;                            // W and D₁⁻¹W, n₁×s
-    Eigen::MatrixXd S_;                           // Schur complement, then its unit-lower factor
+    RowMatrix W_;                                 // the stored rows of W, |rows_|×s
+    std::vector<double> dinvRows_;                // D₁⁻¹ at the stored rows
+    Eigen::MatrixXd S_;                           // Schur complement (lower part), then its unit-lower factor
     Eigen::VectorXd D2inv_;
-    mutable Eigen::VectorXd t1_, t2_;
+    mutable std::vector<double> t2_;              // x₂ in solve() when s is not a compile-time size
 };
 
 }  // namespace conic

@@ -15,13 +15,17 @@ double clampScale(double v) { return std::min(kMaxScale, std::max(kMinScale, v))
 
 /// Running ∞-norms of the rows and columns of diag(E) M diag(D).
 void norms(const SparseMatrix& M, const Vector& E, const Vector& D, Vector& col, Vector& row) {
-    for (int j = 0; j < M.outerSize(); ++j)
+    for (int j = 0; j < M.outerSize(); ++j) {
+        const double dj = D[j];
+        double cj = col[j];  // in a register: through col it could alias row
         for (int k = M.outerIndexPtr()[j]; k < M.outerIndexPtr()[j + 1]; ++k) {
             const int i = M.innerIndexPtr()[k];
-            const double v = std::abs(M.valuePtr()[k]) * E[i] * D[j];
-            col[j] = std::max(col[j], v);
+            const double v = std::abs(M.valuePtr()[k]) * E[i] * dj;
+            cj = std::max(cj, v);
             row[i] = std::max(row[i], v);
         }
+        col[j] = cj;
+    }
 }
 
 }  // namespace

@@ -177,22 +177,23 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     // Minimum-degree order of the full symmetric pattern (Eigen's AMD; P.indices()[new] = old),
     // or the arrow order if its factor is smaller.
     // The symmetric pattern (both triangles) by counting: every KKT position occurs once in entries.
+    // Written straight into the (compressed) matrix's arrays.
     Eigen::SparseMatrix<double, Eigen::ColMajor, int> pat(dim_, dim_);
     {
-        std::vector<int> colStart(dim_ + 1, 0);
+        int* colStart = pat.outerIndexPtr();  // zeroed by the constructor
         for (const Entry& e : entries) {
             colStart[e.col + 1]++;
             if (e.row != e.col) colStart[e.row + 1]++;
         }
         for (int j = 0; j < dim_; ++j) colStart[j + 1] += colStart[j];
-        std::vector<int> next(colStart.begin(), colStart.end() - 1), rowIndex(colStart.back());
+        pat.resizeNonZeros(colStart[dim_]);
+        std::vector<int> next(colStart, colStart + dim_);
+        int* rowIndex = pat.innerIndexPtr();
         for (const Entry& e : entries) {
             rowIndex[next[e.col]++] = e.row;
             if (e.row != e.col) rowIndex[next[e.row]++] = e.col;
         }
-        std::vector<double> ones(colStart.back(), 1.0);
-        pat = Eigen::Map<const Eigen::SparseMatrix<double, Eigen::ColMajor, int>>(
-            dim_, dim_, colStart.back(), colStart.data(), rowIndex.data(), ones.data());
+        std::fill(pat.valuePtr(), pat.valuePtr() + colStart[dim_], 1.0);
     }
     // Eigen's AMD on that pattern directly (AMDOrdering would first form A + Aᵀ, which is most of
     // its cost here); it overwrites its argument.
@@ -206,6 +207,7 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
 
     // Upper-triangle CSC of the permuted pattern by a counting sort on the column (rows within a
     // column need no order for the up-looking factorisation). slotOf[k] = position of entry k.
+    // Returns the cost of factoring it.
     std::vector<int> slotOf(entries.size());
     auto buildPattern = [&](const std::vector<int>& perm) {
         Kp_.assign(dim_ + 1, 0);
@@ -235,13 +237,15 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
         // The arrow order factors its trailing block densely (BlockLdl), which pays whenever the
         // sparse part is no dearer than the minimum-degree factor; bounded so W stays small.
         const int s = dim_ - first;
-        const double costArrow = buildPattern(arrow);
-        if (s <= 64 && double(dim_ - s) * s <= 4e6 && costArrow <= costAmd) {
-            perm_ = arrow;
-            trailing = s;
+        if (s <= 64 && double(dim_ - s) * s <= 4e6) {
+            if (buildPattern(arrow) <= costAmd) {
+                perm_ = arrow;
+                trailing = s;
+            } else {
+                buildPattern(perm_);  // back to the minimum-degree pattern
+            }
         }
     }
-    buildPattern(perm_);
     ldl_.analyse(dim_, Kp_, Ki_, trailing);
     for (size_t k = 0; k < entries.size(); ++k) *slot[entries[k].id] = slotOf[k];
 
@@ -252,25 +256,25 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     res_.assign(dim_, 0.0);
     corr_.assign(dim_, 0.0);
     res2_.assign(dim_, 0.0);
-    scratchZ_.assign(m_, 0.0);
+    rhsPerm_.assign(dim_, 0.0);
     refreshData();
 }
 
 void KktSystem::refreshData() {
     for (int k = 0; k < A_->nonZeros(); ++k) Kx_[posA_[k]] = A_->valuePtr()[k];
     for (int k = 0; k < G_->nonZeros(); ++k) Kx_[posG_[k]] = G_->valuePtr()[k];
-    for (int j = 0; j < n_; ++j) Kx_[posDiagX_[j]] = delta_;
-    for (int i = 0; i < p_; ++i) Kx_[posDiagY_[i]] = -delta_;
 }
 
-void KktSystem::setStaticReg(double delta) {
-    delta_ = delta;
+void KktSystem::setStaticReg(double delta) { delta_ = delta; }
+
+void KktSystem::writeStaticReg() {
     for (int j = 0; j < n_; ++j) Kx_[posDiagX_[j]] = delta_;
     for (int i = 0; i < p_; ++i) Kx_[posDiagY_[i]] = -delta_;
+    factoredDelta_ = delta_;
 }
 
 bool KktSystem::factor(const ConeSet& cones, double regEps, double regDelta) {
-    identityScaling_ = false;
+    writeStaticReg();
     for (int i = 0; i < cones.nonneg(); ++i) Kx_[posOrth_[i]] = -cones.orthantW2(i) - delta_;
     for (int k = 0; k < cones.numSoc(); ++k) {
         cones.socW2Upper(k, socW2_.data());
@@ -285,7 +289,7 @@ bool KktSystem::factor(const ConeSet& cones, double regEps, double regDelta) {
 }
 
 bool KktSystem::factorIdentity(double regEps, double regDelta) {
-    identityScaling_ = true;
+    writeStaticReg();
     for (int i = 0; i < cones_->nonneg(); ++i) Kx_[posOrth_[i]] = -1 - delta_;
     for (int k = 0; k < cones_->numSoc(); ++k) {
         const int d = cones_->socSize(k);
@@ -299,79 +303,84 @@ bool KktSystem::factorIdentity(double regEps, double regDelta) {
 }
 
 void KktSystem::multiplyTrue(const double* v, double* out) const {
-    const double* vx = v;
-    const double* vy = v + n_;
-    const double* vz = v + n_ + p_;
-    double* ox = out;
-    double* oy = out + n_;
-    double* oz = out + n_ + p_;
-    std::fill(out, out + dim_, 0.0);
-    const SparseMatrix& A = *A_;
-    const SparseMatrix& G = *G_;
-    for (int j = 0; j < n_; ++j) {
-        double acc = 0;
-        for (int k = A.outerIndexPtr()[j]; k < A.outerIndexPtr()[j + 1]; ++k) {
-            const int i = A.innerIndexPtr()[k];
-            const double a = A.valuePtr()[k];
-            acc += a * vy[i];
-            oy[i] += a * vx[j];
+    // The factored upper triangle is K̃ = K + δ·diag(sign) (δ on the x diagonal, −δ on the y and z
+    // diagonals), so K v is its symmetric product minus δ·sign∘v. Column j is the first to write
+    // out[j] (earlier columns only hold rows < j), so out needs no clearing; the diagonal's
+    // contribution through the scatter is overwritten by the column's own sum.
+    // Two partial sums: the shared columns are long, and one sum would wait on each addition.
+    const double delta = factoredDelta_;
+    const int* Ki = Ki_.data();
+    const double* Kx = Kx_.data();
+    for (int j = 0; j < dim_; ++j) {
+        const double vj = v[j];
+        double acc0 = -delta * sign_[j] * vj, acc1 = 0;
+        out[j] = 0;
+        int q = Kp_[j];
+        const int end = Kp_[j + 1];
+        for (; q + 1 < end; q += 2) {
+            const int i0 = Ki[q], i1 = Ki[q + 1];
+            const double k0 = Kx[q], k1 = Kx[q + 1];
+            acc0 += k0 * v[i0];
+            acc1 += k1 * v[i1];
+            out[i0] += k0 * vj;
+            out[i1] += k1 * vj;
         }
-        for (int k = G.outerIndexPtr()[j]; k < G.outerIndexPtr()[j + 1]; ++k) {
-            const int i = G.innerIndexPtr()[k];
-            const double g = G.valuePtr()[k];
-            acc += g * vz[i];
-            oz[i] += g * vx[j];
+        if (q < end) {
+            acc0 += Kx[q] * v[Ki[q]];
+            out[Ki[q]] += Kx[q] * vj;
         }
-        ox[j] = acc;
-    }
-    // z block: −W² vz
-    double* w2v = scratchZ_.data();
-    if (identityScaling_) {
-        for (int i = 0; i < m_; ++i) oz[i] -= vz[i];
-    } else {
-        cones_->applyW2(vz, w2v);
-        for (int i = 0; i < m_; ++i) oz[i] -= w2v[i];
+        out[j] = acc0 + acc1;
     }
 }
 
 double KktSystem::solve(const double* rhs, double* sol, int refineSteps) {
+    // Everything in the permuted order of the factor: rhs is permuted once, the solution
+    // unpermuted once, and the residuals are products with the permuted matrix itself.
+    const double* b = rhsPerm_.data();
+    for (int i = 0; i < dim_; ++i) rhsPerm_[perm_[i]] = rhs[i];
     auto residual = [&](const double* v, double* r) {
         multiplyTrue(v, r);
         double nrm = 0;
+        bool nan = false;
         for (int i = 0; i < dim_; ++i) {
-            r[i] = rhs[i] - r[i];
+            r[i] = b[i] - r[i];
             nrm = std::max(nrm, std::abs(r[i]));
+            nan |= std::isnan(r[i]);
         }
-        return std::isfinite(nrm) && std::all_of(r, r + dim_, [](double v) { return std::isfinite(v); })
-                   ? nrm
-                   : std::numeric_limits<double>::infinity();
+        return std::isfinite(nrm) && !nan ? nrm : std::numeric_limits<double>::infinity();
     };
-    // sol ← K̃⁻¹ rhs, in permuted space
-    for (int i = 0; i < dim_; ++i) work_[perm_[i]] = rhs[i];
+    auto unpermute = [&]() {
+        for (int i = 0; i < dim_; ++i) sol[i] = work_[perm_[i]];
+    };
+    // work ← K̃⁻¹ rhs
+    std::copy(rhsPerm_.begin(), rhsPerm_.end(), work_.begin());
     ldl_.solve(work_.data());
     ++numSolve_;
-    for (int i = 0; i < dim_; ++i) sol[i] = work_[perm_[i]];
-    if (refineSteps < 0) return 0;  // caller accepts the regularised solve unchecked
+    if (refineSteps < 0) {  // caller accepts the regularised solve unchecked
+        unpermute();
+        return 0;
+    }
 
     double rhsNorm = 0;
     for (int i = 0; i < dim_; ++i) rhsNorm = std::max(rhsNorm, std::abs(rhs[i]));
-    double resNorm = residual(sol, res_.data());
+    double resNorm = residual(work_.data(), res_.data());
     // Refine while the residual is above Clarabel's default (1e-12 + 1e-13·‖rhs‖) and each step
     // still gains at least a factor 5.
     const double target = 1e-10 + 1e-11 * rhsNorm;
     for (int step = 0; step < refineSteps && resNorm > target; ++step) {
-        for (int i = 0; i < dim_; ++i) work_[perm_[i]] = res_[i];
-        ldl_.solve(work_.data());
+        std::copy(res_.begin(), res_.end(), corr_.begin());
+        ldl_.solve(corr_.data());
         ++numSolve_;
-        for (int i = 0; i < dim_; ++i) corr_[i] = sol[i] + work_[perm_[i]];
+        for (int i = 0; i < dim_; ++i) corr_[i] += work_[i];
         const double newNorm = residual(corr_.data(), res2_.data());
         if (!(newNorm < resNorm)) break;  // refinement stalled: keep the better iterate
-        std::copy(corr_.begin(), corr_.end(), sol);
+        std::swap(work_, corr_);
         std::swap(res_, res2_);
         const bool slow = newNorm > resNorm / 5;
         resNorm = newNorm;
         if (slow) break;
     }
+    unpermute();
     return resNorm;
 }
 

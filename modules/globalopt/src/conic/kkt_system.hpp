@@ -52,14 +52,14 @@ public:
     int denseBlockSize() const { return ldl_.trailing(); }  ///< size of the dense trailing block (0: none)
 
 private:
-    void multiplyTrue(const double* v, double* out) const;  // out ← K v without δ
+    void writeStaticReg();                                  // δ into the x and y diagonals
+    void multiplyTrue(const double* v, double* out) const;  // out ← K v without δ (permuted order)
 
     const SparseMatrix* A_ = nullptr;
     const SparseMatrix* G_ = nullptr;
     const ConeSet* cones_ = nullptr;
-    bool identityScaling_ = false;
     int n_ = 0, p_ = 0, m_ = 0, dim_ = 0;
-    double delta_ = 0;
+    double delta_ = 0, factoredDelta_ = 0;  // δ to use, δ in the current factor
     long numFactor_ = 0, numSolve_ = 0;
 
     std::vector<int> perm_;      // perm_[old] = new
@@ -71,8 +71,7 @@ private:
     std::vector<std::vector<int>> posSoc_;           // upper-triangle entries of each SOC block
     std::vector<double> socW2_;                      // scratch for one SOC block
     BlockLdl ldl_;
-    std::vector<double> work_, res_, res2_, corr_;
-    mutable std::vector<double> scratchZ_;
+    std::vector<double> rhsPerm_, work_, res_, res2_, corr_;  // permuted order
 };
 
 }  // namespace conic

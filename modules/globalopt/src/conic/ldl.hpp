@@ -37,6 +37,8 @@ public:
     const std::vector<int>& rowIndex() const { return Li_; }
     const std::vector<double>& values() const { return Lx_; }
     const std::vector<double>& inverseDiagonal() const { return Dinv_; }
+    /// Parent of each column in the elimination tree (−1: a root).
+    const std::vector<int>& etree() const { return etree_; }
 
     int size() const { return n_; }
     int nonzerosL() const { return static_cast<int>(Li_.size()); }

@@ -50,6 +50,12 @@ CV_EXPORTS_W void triangulatePoints(InputArray projMatr1, InputArray projMatr2, 
 Every point is constrained to lie in front of every camera that sees it. Per point, status
 STATUS_INVALID_INPUT (with the reason in itemMessage) for fewer than two observations, all its
 cameras sharing one centre, or an observation that is not finite; the rest of the batch is solved.
+STATUS_INFEASIBLE (certified, the point NaN) where no point is in front of every camera that sees it
+(a camera matrix of the wrong sign can do that). Where the constrained optimum is not attained — the
+cost's infimum is the limit at a camera centre, approached along that camera's ray through its
+observation (a point just in front of a camera, seen through noise, or a camera facing away) — the
+point returned is on that ray just in front of the camera (10⁻¹⁰ to 10⁻³ of the scene's size), and
+its cost, the one reported and certified, is within the tolerance of the infimum.
 Malformed arrays (P not 3×4, non-finite P, views of different lengths, wrong shapes) raise cv::Exception.
 */
 CV_EXPORTS void triangulatePoints(const std::vector<Mat>& points2d, const std::vector<Mat>& projectionMatrices,
