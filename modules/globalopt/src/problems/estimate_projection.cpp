@@ -110,8 +110,15 @@ ProjectionSolution estimateProjection(const Eigen::MatrixXd& src, const Eigen::M
     out.timeInit = since(start) - out.timePolish;
 
     // ‖r‖ ≤ γ px  ⇔  ‖e‖/g ≤ γ·targetScale/residualScale. OBBT: DESIGN §4, what makes projections fast.
+    // Rounds (root, per child), measured with bench/projection.py (60 / 10 trials per size, and every
+    // dinosaur and corridor camera): L2_L2 1, 0 — an OBBT solve carries the objective cut, a row over
+    // every term, so it costs more than a node's; one root round still certifies at the root (dinosaur
+    // 1 split in 36 cameras) and the mean per camera fell 0.179 → 0.137 s (dinosaur), 0.131 → 0.065 s
+    // (corridor), 10.9 → 8.4 ms at 100 points. The L1 norms need 2, 1: with 1, 0 they split far more
+    // (dinosaur L2_L1 1 → 54 splits, mean 0.82 → 1.09 s; 100 points 141 → 183 ms).
     const double ratio = params.maxReprojError > 0 ? params.maxReprojError * f.targetScale / pp.residualScale : kInf;
-    const bnb::BnbOptions opt = searchOptions(params, pp.costScale, ratio, 2, 1);
+    const bool l2 = norm == bnb::Norm::L2_L2;
+    const bnb::BnbOptions opt = searchOptions(params, pp.costScale, ratio, l2 ? 1 : 2, l2 ? 0 : 1);
     bnb::BnbResult r;
     double finalPolish = 0;
     const Eigen::VectorXd xbest = runSearch(params, pp.program, pp.xIncumbent, opt, r, &finalPolish);
