@@ -155,7 +155,7 @@ private:
     const double gamma_;  ///< residual unit (px)
     PoseSolution& out_;
     Eigen::Vector3d tlo_, thi_;  ///< root box of t (t₃ from the depth solves, t₁₂ from the cut)
-    std::unique_ptr<conic::Solver> solverAll_, solverSub_;
+    std::unique_ptr<conic::Solver> solverAll_, solverSub_, solverFine_;
     std::vector<int> all_, subset_;  ///< point indices: every point, and a spread-out subset
     int polishes_ = 0;
     Clock::time_point start_ = Clock::now();
@@ -164,12 +164,12 @@ private:
     double tolerance() const { return std::max(p_.absTol, p_.relTol * out_.cost); }
     double threshold() const { return out_.cost - (1 - 1e-9) * tolerance(); }
 
-    conic::Problem nodeProblem(const Node& node, const std::vector<int>& points, bool* empty) const;
+    conic::Problem nodeProblem(const Node& node, const std::vector<int>& points, bool fine, bool* empty) const;
     void chooseSubset();
     void offer(const Eigen::Matrix3d& R, const Eigen::Vector3d& t);
     bool depthRange(double& Tlo, double& Thi);
     void evaluate(Node& node);
-    void evaluateOn(Node& node, bool subset);
+    void evaluateOn(Node& node, bool subset, bool fine);
 };
 
 // e_j = A·[(Y_j + t)₁₂ − m_j·(Y_j + t)₃]/γ: row k of the 2-vector, as an affine expression of (t, Y_j).
@@ -186,7 +186,8 @@ AffineExpr residualRow(const Data& D, int j, int k, int tVar, int yVar, double g
 
 // The relaxation of a node: every pose (exp[w], t), w ∈ w0 ± h, t₃ ∈ [Tlo, Thi], with every term ≤ UB,
 // maps to a feasible point (Y_j = R·X_j) of it, so its optimum bounds their cost from below:
-//   ‖Y_j‖ ≤ r_j, â_jᵀY_j ≥ r_j cos θ (the cap hull: ∠(R·X_j, R0·X_j) ≤ ‖w − w0‖ ≤ θ, Hartley–Kahl),
+//   ‖Y_j‖ ≤ r_j, â_jᵀY_j ≥ r_j cos θ (the cap hull, coarse boxes only: ∠(R·X_j, R0·X_j) ≤ ‖w − w0‖ ≤ θ,
+//   Hartley–Kahl),
 //   Y_j₃ within the cap's exact z-range, ‖d‖ ≤ θ, ‖Y_j − R0X_j + R0[X_j]ₓd‖ ≤ r_j·h(θ) (R = R0·exp[d]),
 //   g_j = Y_j₃ + t₃ ∈ [max(Tlo + zlo_j, 0), Thi + zhi_j], the cut ‖e_j‖ ≤ √τ·g_j, and the secant bound
 //   ρ_j·((U + L)g_j − UL) ≥ ‖e_j‖² with cost Σρ_j (§3; ρ_j ≤ ‖e_j‖²/g_j² ≤ τ by the cut).
@@ -215,7 +216,8 @@ void PoseSearch::chooseSubset() {
     }
 }
 
-conic::Problem PoseSearch::nodeProblem(const Node& node, const std::vector<int>& points, bool* empty) const {
+conic::Problem PoseSearch::nodeProblem(const Node& node, const std::vector<int>& points, bool fine,
+                                       bool* empty) const {
     *empty = false;
     const double theta = std::min(node.h.norm(), kPi), ht = remainder(theta), cth = std::cos(theta);
     const double ta = tau(), cut = std::sqrt(ta);
@@ -255,9 +257,14 @@ conic::Problem PoseSearch::nodeProblem(const Node& node, const std::vector<int>&
         const int rho = B.addVariable(0.0, ta * (1 + 1e-12) + 1e-14, 1.0);
         // The cap's z-range and g_j ∈ [L, U] are implied by the ball segment and t₃'s rows (a linear
         // function's extremes over the segment lie on the cap): no rows; they only set the secant.
-        B.addNonneg(AffineExpr().add(yv, ahat[0]).add(yv + 1, ahat[1]).add(yv + 2, ahat[2]).plus(-r * cth));
-        B.addSoc({AffineExpr().plus(r), AffineExpr().add(yv, 1.0), AffineExpr().add(yv + 1, 1.0),
-                  AffineExpr().add(yv + 2, 1.0)});
+        // A fine box leaves the cap hull out: the coupling below already holds Y_j within ~r·θ of
+        // R0X_j, and the secant needs no rows for g_j ∈ [L, U] to stay valid (every pose of the node
+        // has g_j there, and dropping rows only enlarges the relaxation).
+        if (!fine) {
+            B.addNonneg(AffineExpr().add(yv, ahat[0]).add(yv + 1, ahat[1]).add(yv + 2, ahat[2]).plus(-r * cth));
+            B.addSoc({AffineExpr().plus(r), AffineExpr().add(yv, 1.0), AffineExpr().add(yv + 1, 1.0),
+                      AffineExpr().add(yv + 2, 1.0)});
+        }
         // Y − R0X + R0[X]ₓd
         const Eigen::Matrix3d M = R0 * skew(D_.X.col(j));
         std::vector<AffineExpr> lin{AffineExpr().plus(r * ht)};
@@ -295,14 +302,18 @@ void PoseSearch::offer(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
 void PoseSearch::evaluate(Node& node) {
     // Coarse boxes (θ > 0.2) on the subset, fine ones on every point. Measured (8 instances, median
     // time): 50 points 1.31 s → 0.70 s; "subset first, then all points if not pruned" was slower.
-    evaluateOn(node, !subset_.empty() && std::min(node.h.norm(), kPi) > 0.2);
+    // Fine boxes without the cap hull (5 of a point's 16 cone rows): measured on the bench's
+    // instances, 4 % (100 points) to 12 % (20) more nodes but 1.5× less time (20 points, 6 trials:
+    // 3.7 → 2.6 s; 100 points, 3 trials: 5.7 → 3.8 s); neutral on the hard set (5–6 points).
+    const bool fine = std::min(node.h.norm(), kPi) <= 0.2;
+    evaluateOn(node, !subset_.empty() && !fine, fine);
 }
 
-void PoseSearch::evaluateOn(Node& node, bool sub) {
+void PoseSearch::evaluateOn(Node& node, bool sub, bool fine) {
     bool empty = false;
     const std::vector<int>& pts = sub ? subset_ : all_;
-    std::unique_ptr<conic::Solver>& solver_ = sub ? solverSub_ : solverAll_;
-    const conic::Problem prob = nodeProblem(node, pts, &empty);
+    std::unique_ptr<conic::Solver>& solver_ = sub ? solverSub_ : (fine ? solverFine_ : solverAll_);
+    const conic::Problem prob = nodeProblem(node, pts, fine, &empty);
     node.hasStar = false;
     if (empty) {
         node.lb = kInf;
