@@ -321,6 +321,11 @@ void PoseSearch::evaluateOn(Node& node, bool sub, bool fine) {
     }
     conic::Settings st;
     st.earlyExitBound = threshold() / (gamma_ * gamma_);
+    // From the last solve on this solver (a sibling, usually). Measured on the bench's instances:
+    // hard set (20 + 20 trials) nodes 109508 → 71946 and 85566 → 52728, IPM iterations halved,
+    // certified 36/40 → 40/40 (the cold solves that stopped at their iteration limit left weak
+    // bounds); 30 and 100 points: same nodes, 8–9 % fewer iterations.
+    st.warmStart = true;
     const bool first = !solver_;
     if (!solver_) {
         solver_.reset(new conic::Solver(prob, st));
