@@ -189,8 +189,9 @@ AffineExpr residualRow(const Data& D, int j, int k, int tVar, int yVar, double g
 //   ‖Y_j‖ ≤ r_j, â_jᵀY_j ≥ r_j cos θ (the cap hull, coarse boxes only: ∠(R·X_j, R0·X_j) ≤ ‖w − w0‖ ≤ θ,
 //   Hartley–Kahl),
 //   Y_j₃ within the cap's exact z-range, ‖d‖ ≤ θ, ‖Y_j − R0X_j + R0[X_j]ₓd‖ ≤ r_j·h(θ) (R = R0·exp[d]),
-//   g_j = Y_j₃ + t₃ ∈ [max(Tlo + zlo_j, 0), Thi + zhi_j], the cut ‖e_j‖ ≤ √τ·g_j, and the secant bound
-//   ρ_j·((U + L)g_j − UL) ≥ ‖e_j‖² with cost Σρ_j (§3; ρ_j ≤ ‖e_j‖²/g_j² ≤ τ by the cut).
+//   g_j = Y_j₃ + t₃ ∈ [max(Tlo + zlo_j, 0), Thi + zhi_j], the cut ‖e_j‖ ≤ √τ·g_j (coarse boxes only),
+//   and the secant bound ρ_j·((U + L)g_j − UL) ≥ ‖e_j‖² with cost Σρ_j (§3; ρ_j ≤ ‖e_j‖²/g_j² ≤ τ at
+//   every pose better than UB).
 // Every variable has finite bounds (certificate). The pattern depends on N only.
 // Up to kSubset points by farthest-point sampling in the object (a subset's terms are part of the sum,
 // so its relaxation is still a valid, if weaker, lower bound — DESIGN §6: coarse boxes on 20 points).
@@ -257,9 +258,11 @@ conic::Problem PoseSearch::nodeProblem(const Node& node, const std::vector<int>&
         const int rho = B.addVariable(0.0, ta * (1 + 1e-12) + 1e-14, 1.0);
         // The cap's z-range and g_j ∈ [L, U] are implied by the ball segment and t₃'s rows (a linear
         // function's extremes over the segment lie on the cap): no rows; they only set the secant.
-        // A fine box leaves the cap hull out: the coupling below already holds Y_j within ~r·θ of
-        // R0X_j, and the secant needs no rows for g_j ∈ [L, U] to stay valid (every pose of the node
-        // has g_j there, and dropping rows only enlarges the relaxation).
+        // A fine box leaves the cap hull and the cut out: the coupling below already holds Y_j within
+        // ~r·θ of R0X_j, the secant needs no rows for g_j ∈ [L, U] to stay valid (every pose of the
+        // node has g_j there), and dropping rows only enlarges the relaxation. The variable bounds stay
+        // valid without the cut: ρ_j ≤ τ holds at every pose that could beat UB, the only ones the
+        // certified bound (min over the relaxation within the bounds) has to stay below.
         if (!fine) {
             B.addNonneg(AffineExpr().add(yv, ahat[0]).add(yv + 1, ahat[1]).add(yv + 2, ahat[2]).plus(-r * cth));
             B.addSoc({AffineExpr().plus(r), AffineExpr().add(yv, 1.0), AffineExpr().add(yv + 1, 1.0),
@@ -272,7 +275,8 @@ conic::Problem PoseSearch::nodeProblem(const Node& node, const std::vector<int>&
             lin.push_back(AffineExpr().add(yv + k, 1.0).add(dv, M(k, 0)).add(dv + 1, M(k, 1)).add(dv + 2, M(k, 2)).plus(-RX[k]));
         B.addSoc(lin);
         const AffineExpr e1 = residualRow(D_, j, 0, tv, yv, gamma_), e2 = residualRow(D_, j, 1, tv, yv, gamma_);
-        B.addSoc({AffineExpr().add(yv + 2, cut).add(tv + 2, cut), e1, e2});
+        if (!fine)  // the cut: see the comment on fine boxes above
+            B.addSoc({AffineExpr().add(yv + 2, cut).add(tv + 2, cut), e1, e2});
         B.addRsoc({AffineExpr().add(rho, kInvSqrt2),
                    AffineExpr().add(yv + 2, (U + L) * kInvSqrt2).add(tv + 2, (U + L) * kInvSqrt2).plus(-U * L * kInvSqrt2),
                    e1, e2});
@@ -304,7 +308,9 @@ void PoseSearch::evaluate(Node& node) {
     // time): 50 points 1.31 s → 0.70 s; "subset first, then all points if not pruned" was slower.
     // Fine boxes without the cap hull (5 of a point's 16 cone rows): measured on the bench's
     // instances, 4 % (100 points) to 12 % (20) more nodes but 1.5× less time (20 points, 6 trials:
-    // 3.7 → 2.6 s; 100 points, 3 trials: 5.7 → 3.8 s); neutral on the hard set (5–6 points).
+    // 3.7 → 2.6 s; 100 points, 3 trials: 5.7 → 3.8 s); neutral on the hard set (5–6 points). And
+    // without the cut (3 rows more): the same nodes, 9–11 % fewer IPM iterations, 25–30 % less time
+    // (30 points, 10 trials: 5.7 → 4.3 s; 100 points, 4 trials: 7.6 → 5.4 s).
     const bool fine = std::min(node.h.norm(), kPi) <= 0.2;
     evaluateOn(node, !subset_.empty() && !fine, fine);
 }
