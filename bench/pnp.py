@@ -32,24 +32,13 @@ import numpy as np
 
 import globalopt
 
-K = np.array([[800.0, 0, 320], [0, 800.0, 240], [0, 0, 1]])
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "test"))
+from oracles import projection as O  # noqa: E402  the pose scenes, shared with test/test_pnp.py
+
+K = O.POSE_K
 REL = 1e-6
-
-
-def instance(rng, n, hard):
-    if hard:
-        X = np.c_[rng.uniform(-1, 1, (n, 2)), rng.normal(0, 0.02, n)]
-        dist, sigma = rng.uniform(8, 15), 8.0
-    else:
-        X = rng.uniform(-1, 1, (n, 3))
-        dist, sigma = rng.uniform(4, 8), 1.0
-    w = rng.normal(size=3)
-    w *= rng.uniform(0, np.pi) / np.linalg.norm(w)
-    R, _ = cv2.Rodrigues(w)
-    t = np.array([0.3 * rng.normal(), 0.3 * rng.normal(), dist])
-    x = K @ (R @ X.T + t[:, None])
-    u = (x[:2] / x[2]).T + sigma * rng.normal(size=(n, 2))
-    return X, u, sigma
+instance = O.pose_scene
 
 
 def cost(X, u, r, t):

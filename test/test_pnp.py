@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 import globalopt as g
+from oracles import projection as O
 
-K = np.array([[800.0, 0, 320], [0, 800.0, 240], [0, 0, 1]])
+K = O.POSE_K
 METHODS = (cv2.SOLVEPNP_ITERATIVE, cv2.SOLVEPNP_EPNP, cv2.SOLVEPNP_SQPNP)
 
 
@@ -19,18 +20,7 @@ def _rng(tag):
 
 
 def _instance(rng, n, hard):
-    if hard:
-        X = np.c_[rng.uniform(-1, 1, (n, 2)), rng.normal(0, 0.02, n)]
-        dist, sigma = rng.uniform(8, 15), 8.0
-    else:
-        X = rng.uniform(-1, 1, (n, 3))
-        dist, sigma = rng.uniform(4, 8), 1.0
-    w = rng.normal(size=3)
-    w *= rng.uniform(0, np.pi) / np.linalg.norm(w)
-    R, _ = cv2.Rodrigues(w)
-    t = np.array([0.3 * rng.normal(), 0.3 * rng.normal(), dist])
-    x = K @ (R @ X.T + t[:, None])
-    return X, (x[:2] / x[2]).T + sigma * rng.normal(size=(n, 2))
+    return O.pose_scene(rng, n, hard)[:2]
 
 
 def _cost(X, u, r, t, dist=None):

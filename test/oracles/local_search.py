@@ -103,12 +103,7 @@ class Chart:
         with np.errstate(all="ignore"):
             du = Y[:, :, 0] / Y[:, :, 2] - self.obs[:, 0]
             dv = Y[:, :, 1] / Y[:, :, 2] - self.obs[:, 1]
-            if self.norm == "L2_L2":
-                t = du * du + dv * dv
-            elif self.norm == "L2_L1":
-                t = np.sqrt(du * du + dv * dv)
-            else:
-                t = np.abs(du) + np.abs(dv)
+            t = term_cost((du, dv), self.norm)
             c = t.sum(axis=1)
         ok = (Z[:, 2] >= 0) & np.all(Y[:, :, 2] > 0, axis=1) & np.isfinite(c)
         return np.where(ok, c, np.inf)
@@ -386,12 +381,7 @@ class MultiChart:
         with np.errstate(all="ignore"):
             du = Y[:, :, 0] / Y[:, :, 2] - o[:, :, 0]
             dv = Y[:, :, 1] / Y[:, :, 2] - o[:, :, 1]
-            if self.norm == "L2_L2":
-                t = du * du + dv * dv
-            elif self.norm == "L2_L1":
-                t = np.sqrt(du * du + dv * dv)
-            else:
-                t = np.abs(du) + np.abs(dv)
+            t = term_cost((du, dv), self.norm)
             c = np.where(m, t, 0.0).sum(axis=1)
         ok = (Z[:, 2] >= 0) & np.all(~m | (Y[:, :, 2] > 0), axis=1) & np.isfinite(c)
         return np.where(ok, c, np.inf)

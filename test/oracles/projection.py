@@ -554,3 +554,29 @@ def camera_problems(ds):
         out.append((np.ascontiguousarray(X3[:, seen].T), np.ascontiguousarray(x[:, seen].T),
                     np.asarray(P, dtype=np.float64)))
     return out
+
+
+# --- calibrated pose (solvePnPGlobal) -----------------------------------------------------------
+
+POSE_K = np.array([[800.0, 0, 320], [0, 800.0, 240], [0, 0, 1]])
+
+
+def pose_scene(rng, n, hard):
+    """The pose instances of the tests and bench/pnp.py: a random rotation (angle uniform in [0, π)),
+    the object centred in front of the camera POSE_K. Standard: points uniform in [−1, 1]³ at 4–8 units,
+    1 px noise. Hard (DESIGN §6): near-planar objects (z noise 0.02 around a plane) 8–15 units away,
+    8 px noise — where SQPnP + LM can stop in a local minimum. Returns (X N×3, u N×2 px, noise px)."""
+    import cv2
+
+    if hard:
+        X = np.c_[rng.uniform(-1, 1, (n, 2)), rng.normal(0, 0.02, n)]
+        dist, sigma = rng.uniform(8, 15), 8.0
+    else:
+        X = rng.uniform(-1, 1, (n, 3))
+        dist, sigma = rng.uniform(4, 8), 1.0
+    w = rng.normal(size=3)
+    w *= rng.uniform(0, np.pi) / np.linalg.norm(w)
+    R, _ = cv2.Rodrigues(w)
+    t = np.array([0.3 * rng.normal(), 0.3 * rng.normal(), dist])
+    x = POSE_K @ (R @ X.T + t[:, None])
+    return X, (x[:2] / x[2]).T + sigma * rng.normal(size=(n, 2)), sigma

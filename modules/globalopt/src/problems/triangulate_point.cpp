@@ -73,19 +73,18 @@ bool centresAround(const std::vector<Matrix34d>& P, const Eigen::Vector4d& X, st
     return true;
 }
 
-// The point at distance t from camera k's centre on its ray through its observation, in front of it.
-bool onCentreRay(const Matrix34d& Pk, const Eigen::Vector2d& uvk, const Eigen::Vector3d& centre, double t,
-                 Eigen::Vector4d& Y) {
-    Eigen::Vector3d d = Pk.leftCols<3>().partialPivLu().solve(Eigen::Vector3d(uvk[0], uvk[1], 1.0));
+// Camera k's ray through its observation, from its centre: the unit direction in front of it.
+bool centreRay(const Matrix34d& Pk, const Eigen::Vector2d& uvk, Eigen::Vector3d& d) {
+    d = Pk.leftCols<3>().partialPivLu().solve(Eigen::Vector3d(uvk[0], uvk[1], 1.0));
     if (!d.allFinite() || d.norm() == 0)
         return false;
     d.normalize();
     if (Pk.row(2).head<3>().dot(d) < 0)
         d = -d;
-    const Eigen::Vector3d y = centre + t * d;
-    Y = Eigen::Vector4d(y[0], y[1], y[2], 1.0);
     return true;
 }
+
+Eigen::Vector4d euclidean(const Eigen::Vector3d& y) { return Eigen::Vector4d(y[0], y[1], y[2], 1.0); }
 
 // A constrained optimum at a camera centre (the point just in front of camera k) is an infimum, not
 // a minimum: along camera k's ray through its observation, camera k's residual is 0 and the others'
@@ -101,13 +100,13 @@ Eigen::Vector4d pullOffCameraCentre(const std::vector<Matrix34d>& P, const std::
     if (!centresAround(P, X, centres, scale))
         return X;
     const Eigen::Vector3d x = X.head<3>() / X[3];
-    Eigen::Vector4d best = X, Y;
+    Eigen::Vector4d best = X;
+    Eigen::Vector3d d;
     for (size_t k = 0; k < P.size(); ++k) {
-        if (!((centres[k] - x).norm() <= 1e-4 * scale))
+        if (!((centres[k] - x).norm() <= 1e-4 * scale) || !centreRay(P[k], uv[k], d))
             continue;
         for (double t = 1e-10; t <= 1.5e-3; t *= 10) {
-            if (!onCentreRay(P[k], uv[k], centres[k], t * scale, Y))
-                break;
+            const Eigen::Vector4d Y = euclidean(centres[k] + t * scale * d);
             const double c = reprojectionCost(P, uv, norm, Y);
             if (c < cost) {
                 cost = c;
@@ -130,12 +129,16 @@ Eigen::Vector4d scalingPoint(const std::vector<Matrix34d>& P, const std::vector<
     if (!centresAround(P, X, centres, scale))
         return X;
     const Eigen::Vector3d x = X.head<3>() / X[3];
-    Eigen::Vector4d Y;
-    for (size_t k = 0; k < P.size(); ++k)
-        if ((centres[k] - x).norm() <= 1e-3 * scale)
-            for (double t = 1e-2; t >= 1e-4; t /= 10)
-                if (onCentreRay(P[k], uv[k], centres[k], t * scale, Y) && std::isfinite(reprojectionCost(P, uv, norm, Y)))
-                    return Y;
+    Eigen::Vector3d d;
+    for (size_t k = 0; k < P.size(); ++k) {
+        if (!((centres[k] - x).norm() <= 1e-3 * scale) || !centreRay(P[k], uv[k], d))
+            continue;
+        for (double t = 1e-2; t >= 1e-4; t /= 10) {
+            const Eigen::Vector4d Y = euclidean(centres[k] + t * scale * d);
+            if (std::isfinite(reprojectionCost(P, uv, norm, Y)))
+                return Y;
+        }
+    }
     return X;
 }
 
@@ -147,14 +150,14 @@ Eigen::Vector4d scalingPoint(const std::vector<Matrix34d>& P, const std::vector<
 // unbounded, so any rounding in the ray's residual spoils the Farkas check.
 bool certifiedNoPointInFront(const std::vector<Matrix34d>& P) {
     for (int face = 0; face < 7; ++face) {
-        const int fixed = face / 2;
-        const double value = face == 6 ? 1.0 : (face % 2 ? -1.0 : 1.0);
+        const int fixed = face / 2;                  // X_fixed = value: ±1 for c < 3, X₄ = 1 (face 6)
+        const double value = face % 2 ? -1.0 : 1.0;
         bnb::ConicBuilder B;
         for (int c = 0; c < 4; ++c)
             B.addVariable(c < 3 ? -1.0 : 0.0, 1.0);
         const int t = B.addVariable(-1.0, 1.0, -1.0);  // minimise −t
         for (int c = 0; c < 4; ++c) {  // the box, imposed (a builder's bounds only state where it holds)
-            if (c == (face == 6 ? 3 : fixed)) {
+            if (c == fixed) {
                 B.addEquality(bnb::AffineExpr().add(c, 1.0).plus(-value));
                 continue;
             }
@@ -349,7 +352,7 @@ PointSolution triangulatePoint(const std::vector<Matrix34d>& P, const std::vecto
             // Re-evaluated in the caller's frame and units at the point the user gets (Euclidean when it
             // is finite): the number the user can check.
             if (std::abs(out.X[3]) > 1e-12 * out.X.norm()) {
-                const Eigen::Vector4d Xe(out.X[0] / out.X[3], out.X[1] / out.X[3], out.X[2] / out.X[3], 1.0);
+                const Eigen::Vector4d Xe = euclidean(out.X.head<3>() / out.X[3]);
                 if (std::isfinite(reprojectionCost(P, uv, params.norm, Xe)))
                     out.X = Xe;  // exactly the (x, 1) whose x the batch form returns
             }
