@@ -83,6 +83,46 @@ def test_hard_set_finds_what_sqpnp_misses_and_reports_truthfully():
     assert better >= 1  # the reason this set exists: SQPnP/EPnP/ITERATIVE + LM stop in a local minimum
 
 
+def _multistart(X, u, n_starts, rng):
+    """cv2.solvePnPRefineLM from n_starts rotations uniform on SO(3) (each with the centroid kept where
+    SQPnP puts it), and from the three methods' own results: the lowest cost of a pose in front."""
+    ok, r_sq, t_sq = cv2.solvePnP(X, u, K, None, flags=cv2.SOLVEPNP_SQPNP)
+    R_sq, _ = cv2.Rodrigues(r_sq)
+    c = X.mean(axis=0).reshape(3, 1)
+    best = min(_opencv_costs(X, u))
+    for _ in range(n_starts):
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        w, x, y, z = q
+        R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                      [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+        r0, _ = cv2.Rodrigues(R)
+        t0 = t_sq + R_sq @ c - R @ c
+        r, t = cv2.solvePnPRefineLM(X, u, K, None, r0, t0.copy(),
+                                    criteria=(cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_COUNT, 200, 1e-12))
+        Rr, _ = cv2.Rodrigues(r)
+        if np.all((Rr @ X.T + t.reshape(3, 1))[2] > 0):
+            best = min(best, _cost(X, u, r, t))
+    return best
+
+
+@pytest.mark.parametrize("hard,n,trials", [(True, 5, 6), (True, 6, 6), (False, 6, 3), (False, 30, 2)])
+def test_certified_bound_below_a_multistart_local_search(hard, n, trials):
+    # The relaxation's validity, tested against a search the project did not write: no pose that 60
+    # LM runs from random rotations reach is below the certified bound, and the certified cost is within
+    # tolerance of the best of them.
+    p = g.Params()
+    for j in range(trials):
+        rng = _rng("pnp-multistart-%s-%d-%d" % (hard, n, j))
+        X, u = _instance(rng, n, hard)
+        ok, r, t, rep = g.solvePnPGlobal(X, u, K, None, params=p, return_report=True)
+        assert ok and rep.status == g.STATUS_OPTIMAL, rep.brief()
+        best = _multistart(X, u, 60, rng)
+        assert rep.lowerBound <= best * (1 + 1e-9) + 1e-12, (rep.lowerBound, best)
+        assert rep.cost <= best * (1 + p.relTol) + 1e-9, (rep.cost, best)
+
+
 def test_distortion_is_removed_first():
     rng = _rng("pnp-distortion")
     X, _ = _instance(rng, 12, False)

@@ -129,6 +129,9 @@ Eigen::Matrix3d kabsch(const Eigen::Matrix3Xd& X, const Eigen::Matrix3Xd& Y) {
     return svd.matrixU() * S * svd.matrixV().transpose();
 }
 
+// nodeProblem's variables: t, d, N (row-major), then ρ_j per point.
+const int kT = 0, kD = 3, kN = 6, kVars = 15;
+
 struct Node {
     Eigen::Vector3d w0, h;
     double Tlo = 0, Thi = 0, lb = 0;
@@ -185,13 +188,23 @@ AffineExpr residualRow(const Data& D, int j, int k, int tVar, int yVar, double g
 }
 
 // The relaxation of a node: every pose (exp[w], t), w ∈ w0 ± h, t₃ ∈ [Tlo, Thi], with every term ≤ UB,
-// maps to a feasible point (Y_j = R·X_j) of it, so its optimum bounds their cost from below:
-//   ‖Y_j‖ ≤ r_j, â_jᵀY_j ≥ r_j cos θ (the cap hull, coarse boxes only: ∠(R·X_j, R0·X_j) ≤ ‖w − w0‖ ≤ θ,
-//   Hartley–Kahl),
-//   Y_j₃ within the cap's exact z-range, ‖d‖ ≤ θ, ‖Y_j − R0X_j + R0[X_j]ₓd‖ ≤ r_j·h(θ) (R = R0·exp[d]),
-//   g_j = Y_j₃ + t₃ ∈ [max(Tlo + zlo_j, 0), Thi + zhi_j], the cut ‖e_j‖ ≤ √τ·g_j (coarse boxes only),
-//   and the secant bound ρ_j·((U + L)g_j − UL) ≥ ‖e_j‖² with cost Σρ_j (§3; ρ_j ≤ ‖e_j‖²/g_j² ≤ τ at
-//   every pose better than UB).
+// maps to a feasible point of it, so its optimum bounds their cost from below. With θ = ‖h‖ (≥ ‖d‖
+// for the d with R = R0·exp[d]), exp[d] = I + [d]ₓ + M with M = α[d]ₓ + β[d]ₓ², α = sin s/s − 1,
+// β = (1 − cos s)/s², s = ‖d‖ — one 3×3 M shared by every point, so Y_j = R·X_j = R0(X_j + d×X_j) +
+// N·X_j exactly, with N = R0·M an unknown (9 numbers; sparser rows than M itself). What is known of M
+// at ‖d‖ ≤ θ, as convex constraints:
+//   ‖M‖_F = √2·h(s) ≤ √2·h(θ) (singular values h(s), h(s), 0);
+//   M's diagonal ≤ 0 and −tr M = 2(1 − cos s) ≤ 2(1 − cos θ), with 2β(θ)·‖d‖² ≤ −tr M (β decreasing);
+//   the skew part α[d]ₓ: ‖vee(M − Mᵀ)‖ = 2(s − sin s) ≤ 2(θ − sin θ).
+// Sharing M is what makes this tight at many points: independent per-point remainders ‖δ_j‖ ≤ r_j·h(θ)
+// (DESIGN §6's relaxation, with a Y_j per point) let every point absorb its own noise. Measured against
+// it (same instances, 6 trials each): nodes 100 points 4138 → 3452, 20 points 5278 → 3564, hard set
+// 5 points 20934 → 6558, 6 points 11592 → 5106 (the M constraints beyond ‖M‖_F cost little and save
+// 3–5 %; a per-point ‖M X_j‖ ≤ r_j·h(θ) on top saved nothing and cost time). Per point:
+//   ‖Y_j‖ ≤ r_j, â_jᵀY_j ≥ r_j cos θ (the cap hull, coarse boxes only: ∠(R·X_j, R0·X_j) ≤ θ,
+//   Hartley–Kahl), the cut ‖e_j‖ ≤ √τ·g_j (coarse boxes only), g_j = Y_j₃ + t₃,
+//   and the secant bound ρ_j·((U + L)g_j − UL) ≥ ‖e_j‖², g_j ∈ [L, U] = [max(Tlo + zlo_j, 0), Thi + zhi_j]
+//   from the cap's exact z-range, with cost Σρ_j (§3; ρ_j ≤ ‖e_j‖²/g_j² ≤ τ at every pose better than UB).
 // Every variable has finite bounds (certificate). The pattern depends on N only.
 // Up to kSubset points by farthest-point sampling in the object (a subset's terms are part of the sum,
 // so its relaxation is still a valid, if weaker, lower bound — DESIGN §6: coarse boxes on 20 points).
@@ -220,28 +233,59 @@ void PoseSearch::chooseSubset() {
 conic::Problem PoseSearch::nodeProblem(const Node& node, const std::vector<int>& points, bool fine,
                                        bool* empty) const {
     *empty = false;
-    const double theta = std::min(node.h.norm(), kPi), ht = remainder(theta), cth = std::cos(theta);
-    const double ta = tau(), cut = std::sqrt(ta);
+    const double theta = std::min(node.h.norm(), kPi), ht = remainder(theta), ta = tau();
     const Eigen::Matrix3d R0 = expSO3(node.w0);
     bnb::ConicBuilder B;
-    const int tv = 0;
     for (int k = 0; k < 3; ++k) {
         const double lo = k == 2 ? node.Tlo : tlo_[k], hi = k == 2 ? node.Thi : thi_[k];
         B.addVariable(lo, hi);
     }
     // Rows only for t₃'s interval (a constraint of the node); every other bound below holds on the whole
-    // feasible set (t₁₂: the root's cut box; d: ‖d‖ ≤ θ; Y: the ball; ρ: ρ_j ≤ ‖e_j‖²/g_j² ≤ τ at the
-    // optimum), so it is a variable bound for the certificate only (conic::Problem::xlo/xhi), not a row.
-    B.addNonneg(AffineExpr().add(tv + 2, 1.0).plus(-node.Tlo));
-    B.addNonneg(AffineExpr().add(tv + 2, -1.0).plus(node.Thi));
-    const int dv = 3;
-    for (int k = 0; k < 3; ++k)
+    // feasible set (t₁₂: the root's cut box; d: ‖d‖ ≤ θ; N: |N_ab| ≤ ‖M‖₂ = h(s); ρ: ρ_j ≤ ‖e_j‖²/g_j² ≤ τ
+    // at the optimum), so it is a variable bound for the certificate only (conic::Problem::xlo/xhi).
+    B.addNonneg(AffineExpr().add(kT + 2, 1.0).plus(-node.Tlo));
+    B.addNonneg(AffineExpr().add(kT + 2, -1.0).plus(node.Thi));
+    std::vector<AffineExpr> ball{AffineExpr().plus(theta)}, fro{AffineExpr().plus(std::sqrt(2.0) * ht)};
+    for (int k = 0; k < 3; ++k) {
         B.addVariable(-theta, theta);
-    B.addSoc({AffineExpr().plus(theta), AffineExpr().add(dv, 1.0), AffineExpr().add(dv + 1, 1.0),
-              AffineExpr().add(dv + 2, 1.0)});
+        ball.push_back(AffineExpr().add(kD + k, 1.0));
+    }
+    B.addSoc(ball);
+    for (int k = 0; k < 9; ++k) {
+        B.addVariable(-ht, ht);
+        fro.push_back(AffineExpr().add(kN + k, 1.0));
+    }
+    B.addSoc(fro);
+    // M = R0ᵀN: M_kl = Σ_a R0_ak·N_al.
+    auto mEntry = [&](AffineExpr& e, int k, int l, double coef) {
+        for (int a = 0; a < 3; ++a)
+            e.add(kN + 3 * a + l, coef * R0(a, k));
+    };
+    const double bmin = theta > 1e-6 ? (1 - std::cos(theta)) / (theta * theta) : 0.5;
+    AffineExpr trace, negTrace;  // tr M, and −tr M/(4βmin)
+    for (int k = 0; k < 3; ++k) {
+        AffineExpr diag;
+        mEntry(diag, k, k, -1.0);
+        B.addNonneg(diag);
+        mEntry(trace, k, k, 1.0);
+        mEntry(negTrace, k, k, -1.0 / (4 * bmin));
+    }
+    B.addNonneg(trace.plus(2 * (1 - std::cos(theta))));
+    B.addRsoc({negTrace, AffineExpr().plus(1.0), AffineExpr().add(kD, 1.0), AffineExpr().add(kD + 1, 1.0),
+               AffineExpr().add(kD + 2, 1.0)});
+    std::vector<AffineExpr> skewPart{AffineExpr().plus(2 * (theta - std::sin(theta)))};
+    for (int l = 2; l >= 0; --l) {  // (M₁₂ − M₂₁, M₀₂ − M₂₀, M₀₁ − M₁₀)
+        const int a = l == 0 ? 1 : 0, b = l == 2 ? 1 : 2;
+        AffineExpr e;
+        mEntry(e, a, b, 1.0);
+        mEntry(e, b, a, -1.0);
+        skewPart.push_back(e);
+    }
+    B.addSoc(skewPart);
+
     for (int j : points) {
         const double r = D_.r[j];
-        const Eigen::Vector3d RX = R0 * D_.X.col(j);
+        const Eigen::Vector3d X = D_.X.col(j), RX = R0 * X;
         const Eigen::Vector3d ahat = r > 0 ? Eigen::Vector3d(RX / r) : Eigen::Vector3d::UnitZ();
         const double alpha = std::acos(std::max(-1.0, std::min(1.0, ahat[2])));
         const double zlo = r * std::cos(std::min(kPi, alpha + theta)), zhi = r * std::cos(std::max(0.0, alpha - theta));
@@ -252,36 +296,66 @@ conic::Problem PoseSearch::nodeProblem(const Node& node, const std::vector<int>&
         }
         if (!(U > L))
             U = L + 1e-12 * (1 + std::abs(L));
-        const int yv = B.addVariable(-r, r);
-        B.addVariable(-r, r);
-        B.addVariable(-r, r);
         const int rho = B.addVariable(0.0, ta * (1 + 1e-12) + 1e-14, 1.0);
-        // The cap's z-range and g_j ∈ [L, U] are implied by the ball segment and t₃'s rows (a linear
-        // function's extremes over the segment lie on the cap): no rows; they only set the secant.
-        // A fine box leaves the cap hull and the cut out: the coupling below already holds Y_j within
-        // ~r·θ of R0X_j, the secant needs no rows for g_j ∈ [L, U] to stay valid (every pose of the
-        // node has g_j there), and dropping rows only enlarges the relaxation. The variable bounds stay
-        // valid without the cut: ρ_j ≤ τ holds at every pose that could beat UB, the only ones the
-        // certified bound (min over the relaxation within the bounds) has to stay below.
-        if (!fine) {
-            B.addNonneg(AffineExpr().add(yv, ahat[0]).add(yv + 1, ahat[1]).add(yv + 2, ahat[2]).plus(-r * cth));
-            B.addSoc({AffineExpr().plus(r), AffineExpr().add(yv, 1.0), AffineExpr().add(yv + 1, 1.0),
-                      AffineExpr().add(yv + 2, 1.0)});
+        // t + Y_j = (t + R0X_j) + (−R0[X_j]ₓ)d + N X_j: coefficients P over (t, d, N) and which of them
+        // can be nonzero (Pm: the same at every node, so that the pattern is).
+        Eigen::Matrix<double, 3, kVars> P = Eigen::Matrix<double, 3, kVars>::Zero(), Pm = P;
+        P.block<3, 3>(0, kT).setIdentity();
+        P.block<3, 3>(0, kD) = -R0 * skew(X);
+        Pm.block<3, 6>(0, kT).setOnes();
+        Pm.block<3, 3>(0, kT) = Eigen::Matrix3d::Identity();
+        for (int k = 0; k < 3; ++k) {
+            P.block<1, 3>(k, kN + 3 * k) = X.transpose();
+            Pm.block<1, 3>(k, kN + 3 * k).setOnes();
         }
-        // Y − R0X + R0[X]ₓd
-        const Eigen::Matrix3d M = R0 * skew(D_.X.col(j));
-        std::vector<AffineExpr> lin{AffineExpr().plus(r * ht)};
-        for (int k = 0; k < 3; ++k)
-            lin.push_back(AffineExpr().add(yv + k, 1.0).add(dv, M(k, 0)).add(dv + 1, M(k, 1)).add(dv + 2, M(k, 2)).plus(-RX[k]));
-        B.addSoc(lin);
-        const AffineExpr e1 = residualRow(D_, j, 0, tv, yv, gamma_), e2 = residualRow(D_, j, 1, tv, yv, gamma_);
-        if (!fine)  // the cut: see the comment on fine boxes above
-            B.addSoc({AffineExpr().add(yv + 2, cut).add(tv + 2, cut), e1, e2});
-        B.addRsoc({AffineExpr().add(rho, kInvSqrt2),
-                   AffineExpr().add(yv + 2, (U + L) * kInvSqrt2).add(tv + 2, (U + L) * kInvSqrt2).plus(-U * L * kInvSqrt2),
-                   e1, e2});
+        // The row Σ_i a_i·(t + Y_j)_i + c0, without t if !withT; `varies`: a changes between nodes
+        // (otherwise it is fixed for the search, and its zeros are structural).
+        auto row = [&](const Eigen::RowVector3d& a, double c0, bool withT, bool varies) {
+            const Eigen::Matrix<double, 1, kVars> coef = a * P;
+            Eigen::Matrix<double, 1, kVars> mask = Eigen::Matrix<double, 1, kVars>::Zero();
+            for (int i = 0; i < 3; ++i)
+                if (varies || a[i] != 0)
+                    mask += Pm.row(i);
+            if (!withT)
+                mask.segment<3>(kT).setZero();
+            AffineExpr e;
+            for (int v = 0; v < kVars; ++v)
+                if (mask[v] != 0)
+                    e.add(v, coef[v]);
+            return e.plus(c0);
+        };
+        const Eigen::Vector2d m = D_.m.col(j);
+        AffineExpr e[2];
+        for (int k = 0; k < 2; ++k) {  // e_j = A·[(t + Y_j)₁₂ − m_j·(t + Y_j)₃]/γ
+            const Eigen::RowVector3d a(D_.A(k, 0), D_.A(k, 1), -(D_.A(k, 0) * m[0] + D_.A(k, 1) * m[1]));
+            e[k] = row(a / gamma_, a.dot(RX) / gamma_, true, false);
+        }
+        const Eigen::RowVector3d z3(0, 0, 1);
+        // A fine box leaves the cap hull and the cut out: the shared coupling already holds Y_j within
+        // ~r·θ of R0X_j, the secant needs no rows for g_j ∈ [L, U] to stay valid (every pose of the node
+        // has g_j there), and dropping rows only enlarges the relaxation. The variable bounds stay valid
+        // without the cut: ρ_j ≤ τ holds at every pose that could beat UB, the only ones the certified
+        // bound (min over the relaxation within the bounds) has to stay below.
+        if (!fine) {
+            std::vector<AffineExpr> cap{AffineExpr().plus(r)};
+            for (int k = 0; k < 3; ++k)
+                cap.push_back(row(Eigen::RowVector3d::Unit(k), RX[k], false, false));
+            B.addSoc(cap);
+            B.addNonneg(row(ahat.transpose(), r - r * std::cos(theta), false, true));
+            const double cut = std::sqrt(ta);
+            B.addSoc({row(cut * z3, cut * RX[2], true, false), e[0], e[1]});
+        }
+        const double sc = (U + L) * kInvSqrt2;
+        B.addRsoc({AffineExpr().add(rho, kInvSqrt2), row(sc * z3, sc * RX[2] - U * L * kInvSqrt2, true, false), e[0], e[1]});
     }
     return B.finish();
+}
+
+// Y_j of nodeProblem's solution z: R0(X_j + d×X_j) + N X_j.
+Eigen::Vector3d relaxedY(const conic::Vector& z, const Eigen::Matrix3d& R0, const Eigen::Vector3d& X) {
+    const Eigen::Vector3d d = z.segment<3>(kD);
+    const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> N = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(z.data() + kN);
+    return R0 * (X + d.cross(X)) + N * X;
 }
 
 void PoseSearch::offer(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
@@ -304,8 +378,9 @@ void PoseSearch::offer(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
 }
 
 void PoseSearch::evaluate(Node& node) {
-    // Coarse boxes (θ > 0.2) on the subset, fine ones on every point. Measured (8 instances, median
-    // time): 50 points 1.31 s → 0.70 s; "subset first, then all points if not pruned" was slower.
+    // Coarse boxes (θ > 0.2) on the subset, fine ones on every point. Measured with per-point Y_j
+    // variables (DESIGN §6; before the shared M of nodeProblem), 8 instances, median time: 50 points
+    // 1.31 s → 0.70 s; "subset first, then all points if not pruned" was slower.
     // Fine boxes without the cap hull (5 of a point's 16 cone rows): measured on the bench's
     // instances, 4 % (100 points) to 12 % (20) more nodes but 1.5× less time (20 points, 6 trials:
     // 3.7 → 2.6 s; 100 points, 3 trials: 5.7 → 3.8 s); neutral on the hard set (5–6 points). And
@@ -332,6 +407,10 @@ void PoseSearch::evaluateOn(Node& node, bool sub, bool fine) {
     // certified 36/40 → 40/40 (the cold solves that stopped at their iteration limit left weak
     // bounds); 30 and 100 points: same nodes, 8–9 % fewer iterations.
     st.warmStart = true;
+    // A node's bound needs ~1e-5 relative, far inside relTol; its certificate is exact whatever the gap.
+    // Measured (4 trials each of 100 and 20 points and the hard set's 5): the same nodes, 7–10 % fewer
+    // IPM iterations than at 1e-8; 1e-4 gains nothing more.
+    st.gapAbsTol = st.gapRelTol = 1e-5;
     const bool first = !solver_;
     if (!solver_) {
         solver_.reset(new conic::Solver(prob, st));
@@ -362,9 +441,10 @@ void PoseSearch::evaluateOn(Node& node, bool sub, bool fine) {
         node.hasStar = true;
         const int n = static_cast<int>(pts.size());
         Eigen::Matrix3Xd Y(3, n), Xs(3, n);
+        const Eigen::Matrix3d R0 = expSO3(node.w0);
         for (int k = 0; k < n; ++k) {
-            Y.col(k) = z.segment<3>(6 + 4 * k);
             Xs.col(k) = D_.X.col(pts[k]);
+            Y.col(k) = relaxedY(z, R0, Xs.col(k));
         }
         const Eigen::Matrix3d Ra = kabsch(Xs, Y);
         double slack = 0;
@@ -375,7 +455,7 @@ void PoseSearch::evaluateOn(Node& node, bool sub, bool fine) {
                 break;
             }
             const Eigen::Vector2d e = D_.A * (p.head<2>() / p[2] - D_.m.col(pts[k])) / gamma_;
-            slack += std::max(0.0, e.squaredNorm() - z[6 + 4 * k + 3]);
+            slack += std::max(0.0, e.squaredNorm() - z[kVars + k]);
         }
         const double trueCost = std::min(poseCost(D_, Ra, node.tStar), poseCost(D_, expSO3(node.w0), node.tStar));
         const double gap = std::max(0.0, trueCost - node.lb);
