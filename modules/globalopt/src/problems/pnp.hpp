@@ -1,7 +1,9 @@
 // The calibrated camera pose (DESIGN.md §6): a branch and bound over rotations (angle-axis boxes) and
 // the camera-frame depth of the object's centroid, each box bounded by one SOCP — per point the cap
-// hull of its rotated position, a linearised rotation shared by all points (which makes the gap
-// quadratic in the box size), the secant bound of §3 and the incumbent cut — with certified bounds.
+// hull of its rotated position, the rotation's first- and second-order parts shared by all points
+// (R = R0(I + [d]ₓ + M): one d, one bounded M, which makes the gap quadratic in the box size and keeps
+// points from absorbing their noise independently), the secant bound of §3 and the incumbent cut —
+// with certified bounds.
 #pragma once
 
 #include <opencv2/globalopt/params.hpp>

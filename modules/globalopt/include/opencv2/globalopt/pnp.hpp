@@ -29,8 +29,8 @@ optimal — `cv::solvePnP`'s conventions.
 @return true when a pose is returned (report.status says whether it is certified).
 
 The search branches over rotations (angle-axis boxes) and the depth of the object's centroid; each box
-is bounded by an SOCP (cap hulls of the rotated points, a shared linearised rotation, the secant bound
-and the incumbent cut), solved by the module's own conic solver. The start is the best of SQPnP, EPnP
+is bounded by an SOCP (cap hulls of the rotated points, the rotation's first- and second-order parts
+shared by every point, the secant bound and the incumbent cut), solved by the module's own conic solver. The start is the best of SQPnP, EPnP
 and ITERATIVE, refined by Levenberg–Marquardt in pixels.
 */
 CV_EXPORTS_W bool solvePnPGlobal(InputArray objectPoints, InputArray imagePoints, InputArray cameraMatrix,
