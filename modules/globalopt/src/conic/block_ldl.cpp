@@ -166,6 +166,7 @@ int BlockLdl::factor(const std::vector<double>& Kx, const std::vector<int>& sign
     case 3: forwardRows<3>(), schurUpdate<3>(); break;
     case 8: forwardRows<8>(), schurUpdate<8>(); break;
     case 11: forwardRows<11>(), schurUpdate<11>(); break;
+    case 15: forwardRows<15>(), schurUpdate<15>(); break;
     default: forwardRows<0>(), schurUpdate<0>(); break;
     }
 
@@ -200,6 +201,7 @@ void BlockLdl::solve(double* x) const {
     case 3: solveCoupling<3>(x); break;
     case 8: solveCoupling<8>(x); break;
     case 11: solveCoupling<11>(x); break;
+    case 15: solveCoupling<15>(x); break;
     default: solveCoupling<0>(x); break;
     }
     sparse_.backwardSolve(x);
