@@ -131,8 +131,11 @@ ProjectionSolution estimateProjection(const Eigen::MatrixXd& src, const Eigen::M
     if (std::isfinite(out.cost) && out.lowerBound > out.cost)
         out.lowerBound = out.cost;
     if (out.status == STATUS_OPTIMAL &&
-        !(out.cost - out.lowerBound <= std::max(params.absTol, params.relTol * out.cost) * (1 + 1e-9)))
+        !(out.cost - out.lowerBound <= std::max(params.absTol, params.relTol * out.cost) * (1 + 1e-9))) {
         out.status = STATUS_NUMERICAL_ERROR;
+        out.message = cv::format("the gap recomputed in the caller's coordinates, %.6g of cost %.6g, is above the tolerance",
+                                 out.cost - out.lowerBound, out.cost);
+    }
     return done();
 }
 

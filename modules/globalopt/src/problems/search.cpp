@@ -13,8 +13,11 @@ namespace problems {
 
 bnb::BnbOptions searchOptions(const Params& params, double costScale, double ratioBound, int obbtRoot, int obbtChild) {
     bnb::BnbOptions opt;
-    opt.relTol = params.relTol;
-    opt.absTol = params.absTol / costScale;
+    // A hair inside the user's tolerance: the answer is recosted in the caller's coordinates, which
+    // differs from the program's cost by rounding (measured up to ~1e-7 relative), and a gap closed
+    // exactly at relTol then came out 1.000007·relTol there (2 of 2400 near-minimal L2_L1 resections).
+    opt.relTol = params.relTol * (1 - 1e-4);
+    opt.absTol = params.absTol / costScale * (1 - 1e-4);
     opt.maxIterations = params.maxIterations;
     opt.timeLimit = params.timeLimit;
     opt.ratioBound = ratioBound;
