@@ -82,6 +82,119 @@ std::vector<int> arrowOrder(const Eigen::SparseMatrix<double, Eigen::ColMajor, i
     return perm;
 }
 
+/// The arrow order without a global minimum-degree order, for the patterns where it is plainly
+/// right: a few shared x-columns of high degree (as arrowOrder finds them) and every other connected
+/// component small (at most 64 nodes). Each component is ordered on its own by a greedy minimum
+/// degree on its elimination graph (bit masks), under the rules of stableOrder (a variable after
+/// one of its cone rows, an equality row after all of its variables), with the nodes adjacent to the
+/// shared block (or filled towards it) taken last; components one after another, the shared nodes
+/// at the end. Empty if the pattern does not qualify (the caller falls back to minimum degree).
+std::vector<int> localArrowOrder(const Eigen::SparseMatrix<double, Eigen::ColMajor, int>& pat, int n, int p,
+                                 std::vector<char>& shared) {
+    using Mask = unsigned long long;
+    constexpr int kMaxComp = 64;
+    const int N = static_cast<int>(pat.cols());
+    if (N < 8) return {};
+    const int* Pp = pat.outerIndexPtr();
+    const int* Pi = pat.innerIndexPtr();
+    std::vector<int> degree(N);
+    for (int j = 0; j < N; ++j) degree[j] = Pp[j + 1] - Pp[j];
+    std::vector<int> sortedDeg(degree);
+    const int threshold = std::max(12, 3 * sortedDeg[N / 2]);  // the shared columns stand out by far
+    shared.assign(N, 0);
+    int numShared = 0;
+    for (int j = 0; j < n; ++j)
+        if (degree[j] > threshold) shared[j] = 1, ++numShared;
+    if (numShared == 0 || numShared > N / 4) return {};
+    auto type = [&](int v) { return v < n ? 1 : (v < n + p ? 2 : 0); };  // 0 cone row, 1 variable, 2 equality
+
+    std::vector<int> perm(N, -1), nodes, stack, local(N, -1);
+    nodes.reserve(kMaxComp);
+    std::vector<char> seen(N, 0);
+    Mask orig[kMaxComp], adj[kMaxComp];
+    int waiting[kMaxComp];
+    char boundary[kMaxComp];
+    int next = 0, numComp = 0;
+    for (int s0 = 0; s0 < N; ++s0) {
+        if (shared[s0] || seen[s0]) continue;
+        // the component of s0 (without the shared nodes)
+        nodes.clear();
+        seen[s0] = 1;
+        stack.assign(1, s0);
+        while (!stack.empty()) {
+            const int v = stack.back();
+            stack.pop_back();
+            if (static_cast<int>(nodes.size()) == kMaxComp) return {};
+            nodes.push_back(v);
+            for (int k = Pp[v]; k < Pp[v + 1]; ++k) {
+                const int w = Pi[k];
+                if (!shared[w] && !seen[w]) {
+                    seen[w] = 1;
+                    stack.push_back(w);
+                }
+            }
+        }
+        ++numComp;
+        std::sort(nodes.begin(), nodes.end());
+        const int c = static_cast<int>(nodes.size());
+        for (int a = 0; a < c; ++a) local[nodes[a]] = a;
+        for (int a = 0; a < c; ++a) {
+            const int v = nodes[a];
+            Mask m = 0;
+            boundary[a] = 0;
+            int count = 0;
+            const int tv = type(v);
+            for (int k = Pp[v]; k < Pp[v + 1]; ++k) {
+                const int w = Pi[k];
+                if (w == v) continue;
+                if (shared[w]) {
+                    boundary[a] = 1;
+                } else {
+                    m |= Mask(1) << local[w];
+                }
+                if (tv != 0 && type(w) == (tv == 1 ? 0 : 1)) {
+                    if (tv == 2 && shared[w]) return {};  // would wait for the shared block
+                    ++count;
+                }
+            }
+            orig[a] = adj[a] = m;
+            waiting[a] = tv == 1 ? std::min(count, 1) : (tv == 2 ? count : 0);
+        }
+        Mask remaining = c == 64 ? ~Mask(0) : (Mask(1) << c) - 1;
+        for (int step = 0; step < c; ++step) {
+            int best = -1;
+            long bestKey = 0;
+            for (Mask r = remaining; r; r &= r - 1) {
+                const int a = __builtin_ctzll(r);
+                if (waiting[a] > 0) continue;
+                const long key = (long(boundary[a]) << 40) | (long(__builtin_popcountll(adj[a] & remaining)) << 20) | a;
+                if (best < 0 || key < bestKey) best = a, bestKey = key;
+            }
+            if (best < 0) return {};  // stuck: leave it to the general order
+            const Mask nb = adj[best] & remaining & ~(Mask(1) << best);
+            for (Mask r = nb; r; r &= r - 1) {
+                const int u = __builtin_ctzll(r);
+                adj[u] |= nb & ~(Mask(1) << u);
+                if (boundary[best]) boundary[u] = 1;
+            }
+            remaining &= ~(Mask(1) << best);
+            perm[nodes[best]] = next++;
+            const int tb = type(nodes[best]);
+            const int unlocks = tb == 0 ? 1 : (tb == 1 ? 2 : -1);
+            if (unlocks > 0)
+                for (Mask r = orig[best]; r; r &= r - 1) {
+                    const int u = __builtin_ctzll(r);
+                    if (type(nodes[u]) == unlocks && waiting[u] > 0) --waiting[u];
+                }
+        }
+    }
+    if (numComp < 2) return {};
+    for (int v = 0; v < N; ++v)
+        if (shared[v]) perm[v] = next++;
+    CV_Assert(next == N);
+    return perm;
+}
+
 /// Makes an elimination order safe for the quasi-definite KKT matrix: a variable pivot is only δ
 /// until a cone row touching it has been eliminated, and an equality row only −δ until the
 /// variables in it have; pivoting on either first makes the factor grow like 1/δ (seen: residual
@@ -123,6 +236,27 @@ std::vector<int> stableOrder(const Eigen::SparseMatrix<double, Eigen::ColMajor, 
     }
     CV_Assert(next == N);
     return perm;
+}
+
+/// True if `perm` obeys the rules stableOrder enforces: every variable with a cone row after one of
+/// its cone rows, every equality row after all of its variables.
+bool isStableOrder(const Eigen::SparseMatrix<double, Eigen::ColMajor, int>& pat, int n, int p,
+                   const std::vector<int>& perm) {
+    const int N = static_cast<int>(pat.cols());
+    for (int v = 0; v < n + p; ++v) {
+        const bool variable = v < n;
+        bool any = false, ok = false;
+        for (int k = pat.outerIndexPtr()[v]; k < pat.outerIndexPtr()[v + 1]; ++k) {
+            const int w = pat.innerIndexPtr()[k];
+            if (variable ? w < n + p : (w >= n || w == v)) continue;  // a variable looks at cone rows, an equality at variables
+            any = true;
+            if (perm[w] < perm[v]) ok = true;
+            else if (!variable) return false;
+        }
+        if (variable && any && !ok) return false;
+    }
+    (void)N;
+    return true;
 }
 
 }  // namespace
@@ -195,21 +329,11 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
         }
         std::fill(pat.valuePtr(), pat.valuePtr() + colStart[dim_], 1.0);
     }
-    // Eigen's AMD on that pattern directly (AMDOrdering would first form A + Aᵀ, which is most of
-    // its cost here); it overwrites its argument.
-    Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P;
-    {
-        Eigen::SparseMatrix<double, Eigen::ColMajor, int> work = pat;
-        Eigen::internal::minimum_degree_ordering(work, P);
-    }
-    std::vector<int> amdOrder(dim_);
-    for (int i = 0; i < dim_; ++i) amdOrder[P.indices()[i]] = i;
-
     // Upper-triangle CSC of the permuted pattern by a counting sort on the column (rows within a
     // column need no order for the up-looking factorisation). slotOf[k] = position of entry k.
     // Returns the cost of factoring it.
     std::vector<int> slotOf(entries.size());
-    auto buildPattern = [&](const std::vector<int>& perm) {
+    auto buildPattern = [&](const std::vector<int>& perm, bool cost) {
         Kp_.assign(dim_ + 1, 0);
         for (const Entry& e : entries) Kp_[std::max(perm[e.row], perm[e.col]) + 1]++;
         for (int j = 0; j < dim_; ++j) Kp_[j + 1] += Kp_[j];
@@ -221,28 +345,55 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
             Ki_[q] = std::min(i, j);
             slotOf[k] = q;
         }
-        return SparseLdl::factorCost(dim_, Kp_, Ki_);
+        return cost ? SparseLdl::factorCost(dim_, Kp_, Ki_) : 0.0;
     };
-    amdOrder = stableOrder(pat, n_, p_, amdOrder);
-    perm_ = amdOrder;
-    const double costAmd = buildPattern(amdOrder);
-    std::vector<char> shared;
-    std::vector<int> arrow = arrowOrder(pat, n_, amdOrder, shared);
     int trailing = 0;
-    if (!arrow.empty()) {
-        arrow = stableOrder(pat, n_, p_, arrow);
+    std::vector<char> shared;
+    // The arrow structure with small terms: ordered term by term, no global minimum degree.
+    std::vector<int> local = localArrowOrder(pat, n_, p_, shared);
+    if (!local.empty()) {
+        if (!isStableOrder(pat, n_, p_, local)) local = stableOrder(pat, n_, p_, local);  // built stable
         int first = dim_;
         for (int v = 0; v < dim_; ++v)
-            if (shared[v]) first = std::min(first, arrow[v]);
-        // The arrow order factors its trailing block densely (BlockLdl), which pays whenever the
-        // sparse part is no dearer than the minimum-degree factor; bounded so W stays small.
+            if (shared[v]) first = std::min(first, local[v]);
         const int s = dim_ - first;
         if (s <= 64 && double(dim_ - s) * s <= 4e6) {
-            if (buildPattern(arrow) <= costAmd) {
-                perm_ = arrow;
-                trailing = s;
-            } else {
-                buildPattern(perm_);  // back to the minimum-degree pattern
+            perm_ = local;
+            trailing = s;
+            buildPattern(perm_, false);
+        } else {
+            local.clear();
+        }
+    }
+    if (local.empty()) {
+        // Eigen's AMD on that pattern directly (AMDOrdering would first form A + Aᵀ, which is most of
+        // its cost here); it overwrites its argument.
+        Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P;
+        {
+            Eigen::SparseMatrix<double, Eigen::ColMajor, int> work = pat;
+            Eigen::internal::minimum_degree_ordering(work, P);
+        }
+        std::vector<int> amdOrder(dim_);
+        for (int i = 0; i < dim_; ++i) amdOrder[P.indices()[i]] = i;
+        amdOrder = stableOrder(pat, n_, p_, amdOrder);
+        perm_ = amdOrder;
+        const double costAmd = buildPattern(amdOrder, true);
+        std::vector<int> arrow = arrowOrder(pat, n_, amdOrder, shared);
+        if (!arrow.empty()) {
+            arrow = stableOrder(pat, n_, p_, arrow);
+            int first = dim_;
+            for (int v = 0; v < dim_; ++v)
+                if (shared[v]) first = std::min(first, arrow[v]);
+            // The arrow order factors its trailing block densely (BlockLdl), which pays whenever the
+            // sparse part is no dearer than the minimum-degree factor; bounded so W stays small.
+            const int s = dim_ - first;
+            if (s <= 64 && double(dim_ - s) * s <= 4e6) {
+                if (buildPattern(arrow, true) <= costAmd) {
+                    perm_ = arrow;
+                    trailing = s;
+                } else {
+                    buildPattern(perm_, false);  // back to the minimum-degree pattern
+                }
             }
         }
     }
