@@ -48,6 +48,27 @@ inline void addMtv(const SparseMatrix& M, const double* v, double* out) {
     }
 }
 
+/// outT += Mᵀ v and out += M x in one pass over M (the same sums, in the same order, as addMtv and
+/// addMv would make).
+inline void addMtvAndMx(const SparseMatrix& M, const double* v, double* outT, const double* x, double* out) {
+    const int* colStart = M.outerIndexPtr();
+    const int* row = M.innerIndexPtr();
+    const double* val = M.valuePtr();
+    for (int j = 0; j < M.outerSize(); ++j) {
+        const double xj = x[j];
+        double acc = 0;
+        if (xj == 0) {
+            for (int k = colStart[j]; k < colStart[j + 1]; ++k) acc += val[k] * v[row[k]];
+        } else {
+            for (int k = colStart[j]; k < colStart[j + 1]; ++k) {
+                acc += val[k] * v[row[k]];
+                out[row[k]] += val[k] * xj;
+            }
+        }
+        outT[j] += acc;
+    }
+}
+
 template <typename Derived>
 double infNorm(const Eigen::MatrixBase<Derived>& v) {  // expression in, no temporary
     return v.size() ? v.template lpNorm<Eigen::Infinity>() : 0.0;

@@ -51,12 +51,10 @@ bool Solver::Impl::warmPoint() {
 
 void Solver::Impl::computeResiduals() {
     rx = cI * tau;
-    addMtv(A, y.data(), rx.data());
-    addMtv(G, z.data(), rx.data());
     ry = -bI * tau;
-    addMv(A, x.data(), ry.data());
     rz = s - h * tau;
-    addMv(G, x.data(), rz.data());
+    addMtvAndMx(A, y.data(), rx.data(), x.data(), ry.data());
+    addMtvAndMx(G, z.data(), rx.data(), x.data(), rz.data());
     rtau = cI.dot(x) + bI.dot(y) + h.dot(z) + kappa;
 }
 
