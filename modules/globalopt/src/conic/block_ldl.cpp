@@ -55,6 +55,36 @@ void BlockLdl::analyse(int n, const std::vector<int>& colStart, const std::vecto
         }
         lStart_.push_back(static_cast<int>(lTarget_.size()));
     }
+    // The same dependencies by target row (pull order), ascending in the source row as the
+    // column-by-column order visits them; and K₁₂ by stored row.
+    const int R = static_cast<int>(rows_.size());
+    pullStart_.assign(R + 1, 0);
+    for (int t : lTarget_) pullStart_[t + 1]++;
+    for (int r = 0; r < R; ++r) pullStart_[r + 1] += pullStart_[r];
+    pullRow_.resize(lTarget_.size());
+    pullIdx_.resize(lTarget_.size());
+    {
+        std::vector<int> next(pullStart_.begin(), pullStart_.end() - 1);
+        for (int k = 0; k < R; ++k)
+            for (int q = lStart_[k]; q < lStart_[k + 1]; ++q) {
+                const int at = next[lTarget_[q]]++;
+                pullRow_[at] = k;
+                pullIdx_[at] = Lp[rows_[k]] + (q - lStart_[k]);
+            }
+    }
+    k12Start_.assign(R + 1, 0);
+    for (int r : row12_) k12Start_[r + 1]++;
+    for (int r = 0; r < R; ++r) k12Start_[r + 1] += k12Start_[r];
+    k12Col_.resize(row12_.size());
+    k12Idx_.resize(row12_.size());
+    {
+        std::vector<int> next(k12Start_.begin(), k12Start_.end() - 1);
+        for (size_t q = 0; q < row12_.size(); ++q) {
+            const int at = next[row12_[q]]++;
+            k12Col_[at] = col12_[q];
+            k12Idx_[at] = idx12_[q];
+        }
+    }
     W_.setZero(rows_.size(), s_);
     dinvRows_.assign(rows_.size(), 0.0);
     S_.setZero(s_, s_);
@@ -67,42 +97,40 @@ int BlockLdl::nonzerosL() const {
 }
 
 template <int S>
-void BlockLdl::forwardRows() {
-    // W ← L₁₁⁻¹W by columns of L: row Li[q] of W −= L(Li[q], i)·row i.
-    const int s = S > 0 ? S : s_;
-    const std::vector<int>& Lp = sparse_.colStart();
-    const std::vector<double>& Lx = sparse_.values();
-    double* W = W_.data();
-    for (size_t k = 0; k < rows_.size(); ++k) {
-        const double* wk = W + k * s;
-        const double* l = Lx.data() + Lp[rows_[k]] - lStart_[k];
-        for (int q = lStart_[k]; q < lStart_[k + 1]; ++q) {
-            double* wr = W + static_cast<size_t>(lTarget_[q]) * s;
-            const double lq = l[q];
-            for (int c = 0; c < s; ++c) wr[c] -= lq * wk[c];
-        }
-    }
-}
-
-template <int S>
-void BlockLdl::schurUpdate() {
-    // lower part of S −= Wᵀ D₁⁻¹ W (S is column-major). Four rows of W at a time: each entry of S is
-    // loaded and stored once per four rank-one terms (one at a time, the loads and stores of S bound
-    // the loop, twice as slow).
+void BlockLdl::rowsAndSchur() {
+    // Row r of W = K₁₂(r, :) − Σ_k L(r, k)·W(k, :), the k ascending: the same operations, in the same
+    // order, as pushing each finished row into the rows below it. Lower part of S −= Wᵀ D₁⁻¹ W
+    // (S column-major), four rows of W at a time: each entry of S is loaded and stored once per four
+    // rank-one terms (the same sums as one row at a time).
     constexpr int kRows = 4;
     const int s = S > 0 ? S : s_;
-    const double* W = W_.data();
+    const std::vector<double>& Lx = sparse_.values();
+    const std::vector<double>& Dinv = sparse_.inverseDiagonal();
+    double* W = W_.data();
     double* Sd = S_.data();
-    const size_t r = rows_.size();
-    size_t k = 0;
-    for (; k + kRows <= r; k += kRows) {
-        const double* w = W + k * s;
+    const int R = static_cast<int>(rows_.size());
+    const double* Kx = kx_->data();
+    auto buildRow = [&](int r) {
+        double* wr = W + static_cast<size_t>(r) * s;
+        for (int c = 0; c < s; ++c) wr[c] = 0;
+        for (int q = k12Start_[r]; q < k12Start_[r + 1]; ++q) wr[k12Col_[q]] = Kx[k12Idx_[q]];
+        for (int q = pullStart_[r]; q < pullStart_[r + 1]; ++q) {
+            const double* wk = W + static_cast<size_t>(pullRow_[q]) * s;
+            const double lq = Lx[pullIdx_[q]];
+            for (int c = 0; c < s; ++c) wr[c] -= lq * wk[c];
+        }
+        dinvRows_[r] = Dinv[rows_[r]];
+    };
+    int k = 0;
+    for (; k + kRows <= R; k += kRows) {
+        for (int r = k; r < k + kRows; ++r) buildRow(r);
+        const double* w = W + static_cast<size_t>(k) * s;
         const double* d = dinvRows_.data() + k;
         for (int b = 0; b < s; ++b) {
             const double w0 = d[0] * w[b], w1 = d[1] * w[s + b], w2 = d[2] * w[2 * s + b],
                          w3 = d[3] * w[3 * s + b];
             for (int a = b; a < s; ++a) {
-                double v = Sd[a + b * s];  // the same sums as one row at a time
+                double v = Sd[a + b * s];
                 v -= w[a] * w0;
                 v -= w[s + a] * w1;
                 v -= w[2 * s + a] * w2;
@@ -111,8 +139,9 @@ void BlockLdl::schurUpdate() {
             }
         }
     }
-    for (; k < r; ++k) {
-        const double* w = W + k * s;
+    for (; k < R; ++k) {
+        buildRow(k);
+        const double* w = W + static_cast<size_t>(k) * s;
         for (int b = 0; b < s; ++b) {
             const double wb = dinvRows_[k] * w[b];
             for (int a = b; a < s; ++a) Sd[a + b * s] -= w[a] * wb;
@@ -153,20 +182,16 @@ int BlockLdl::factor(const std::vector<double>& Kx, const std::vector<int>& sign
     int replaced = sparse_.factor(Kx.data(), sign.data(), eps, delta);
     if (s_ == 0) return replaced;
 
-    // W ← L₁₁⁻¹ K₁₂, column of L by column (each entry an axpy of a dense row of length s)
-    W_.setZero();
-    for (size_t q = 0; q < idx12_.size(); ++q) W_(row12_[q], col12_[q]) = Kx[idx12_[q]];
-    const std::vector<double>& Dinv = sparse_.inverseDiagonal();
-    for (size_t k = 0; k < rows_.size(); ++k) dinvRows_[k] = Dinv[rows_[k]];
-    // S = K₂₂ − Wᵀ D₁⁻¹ W (lower part; K₂₂ comes as its upper triangle)
+    // S = K₂₂ − Wᵀ D₁⁻¹ W (lower part; K₂₂ comes as its upper triangle), W ← L₁₁⁻¹ K₁₂ on the way
     S_.setZero();
     for (size_t q = 0; q < idx22_.size(); ++q) S_(col22_[q], row22_[q]) = Kx[idx22_[q]];
     const int s = s_;
+    kx_ = &Kx;
     switch (s) {  // fixed-size rows for the shapes that matter (3: triangulation, 11: resection)
-    case 3: forwardRows<3>(), schurUpdate<3>(); break;
-    case 8: forwardRows<8>(), schurUpdate<8>(); break;
-    case 11: forwardRows<11>(), schurUpdate<11>(); break;
-    default: forwardRows<0>(), schurUpdate<0>(); break;
+    case 3: rowsAndSchur<3>(); break;
+    case 8: rowsAndSchur<8>(); break;
+    case 11: rowsAndSchur<11>(); break;
+    default: rowsAndSchur<0>(); break;
     }
 
     // dense LDLᵀ of S in place: strictly lower part holds L₂₂, D₂⁻¹ separately

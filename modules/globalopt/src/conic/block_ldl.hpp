@@ -39,10 +39,10 @@ public:
 private:
     // The loops over the stored rows of W, with the row length fixed at compile time for the shapes
     // that matter (S = 0: runtime length s).
+    /// W ← L₁₁⁻¹K₁₂ row by row (each row pulls from the earlier rows it depends on) and
+    /// S −= WᵀD₁⁻¹W four finished rows at a time, while they are still in cache.
     template <int S>
-    void forwardRows();
-    template <int S>
-    void schurUpdate();
+    void rowsAndSchur();
     template <int S>
     void solveCoupling(double* x) const;
 
@@ -52,12 +52,16 @@ private:
     std::vector<int> row22_, col22_, idx22_;      // K₂₂ upper entries
     std::vector<int> rows_;                       // the rows of W that are stored, ascending
     std::vector<int> lStart_, lTarget_;           // per stored row i: the stored rows of L(:, i)'s entries
+    std::vector<int> pullStart_, pullRow_, pullIdx_;  // per stored row r: the stored rows k < r with
+                                                      // L(r, k) ≠ 0, ascending, and the Lx index of L(r, k)
+    std::vector<int> k12Start_, k12Col_, k12Idx_;     // K₁₂ entries grouped by stored row: column, Kx index
     using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
     RowMatrix W_;                                 // the stored rows of W, |rows_|×s
     std::vector<double> dinvRows_;                // D₁⁻¹ at the stored rows
     Eigen::MatrixXd S_;                           // Schur complement (lower part), then its unit-lower factor
     Eigen::VectorXd D2inv_;
-    mutable std::vector<double> t2_;              // x₂ in solve() when s is not a compile-time size
+    mutable std::vector<double> t2_;
+    const std::vector<double>* kx_ = nullptr;     // the values being factored (during factor())              // x₂ in solve() when s is not a compile-time size
 };
 
 }  // namespace conic
