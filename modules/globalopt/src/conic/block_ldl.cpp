@@ -90,6 +90,7 @@ void BlockLdl::analyse(int n, const std::vector<int>& colStart, const std::vecto
     S_.setZero(s_, s_);
     D2inv_.setZero(s_);
     t2_.assign(s_, 0.0);
+    t2b_.assign(s_, 0.0);
 }
 
 int BlockLdl::nonzerosL() const {
@@ -178,6 +179,52 @@ void BlockLdl::solveCoupling(double* x) const {
     std::copy(x2, x2 + s, x + n1_);
 }
 
+template <int S>
+void BlockLdl::solveCoupling2(double* x, double* y) const {
+    // solveCoupling on two vectors, one pass over W each way.
+    const int s = S > 0 ? S : s_;
+    double localX[S > 0 ? S : 1], localY[S > 0 ? S : 1];
+    double* x2 = S > 0 ? localX : t2_.data();
+    double* y2 = S > 0 ? localY : t2b_.data();
+    std::copy(x + n1_, x + n1_ + s, x2);
+    std::copy(y + n1_, y + n1_ + s, y2);
+    const double* W = W_.data();
+    for (size_t k = 0; k < rows_.size(); ++k) {
+        const double* wk = W + k * s;
+        const double xk = x[rows_[k]], yk = y[rows_[k]];
+        for (int c = 0; c < s; ++c) {
+            x2[c] -= wk[c] * xk;
+            y2[c] -= wk[c] * yk;
+        }
+    }
+    for (int k = 0; k < s; ++k)
+        for (int j = 0; j < k; ++j) {
+            x2[k] -= S_(k, j) * x2[j];
+            y2[k] -= S_(k, j) * y2[j];
+        }
+    for (int k = 0; k < s; ++k) {
+        x2[k] *= D2inv_[k];
+        y2[k] *= D2inv_[k];
+    }
+    for (int k = s - 1; k >= 0; --k)
+        for (int r = k + 1; r < s; ++r) {
+            x2[k] -= S_(r, k) * x2[r];
+            y2[k] -= S_(r, k) * y2[r];
+        }
+    for (size_t k = 0; k < rows_.size(); ++k) {
+        const double* wk = W + k * s;
+        double tx = 0, ty = 0;
+        for (int c = 0; c < s; ++c) {
+            tx += wk[c] * x2[c];
+            ty += wk[c] * y2[c];
+        }
+        x[rows_[k]] -= dinvRows_[k] * tx;
+        y[rows_[k]] -= dinvRows_[k] * ty;
+    }
+    std::copy(x2, x2 + s, x + n1_);
+    std::copy(y2, y2 + s, y + n1_);
+}
+
 int BlockLdl::factor(const std::vector<double>& Kx, const std::vector<int>& sign, double eps, double delta) {
     int replaced = sparse_.factor(Kx.data(), sign.data(), eps, delta);
     if (s_ == 0) return replaced;
@@ -228,6 +275,22 @@ void BlockLdl::solve(double* x) const {
     default: solveCoupling<0>(x); break;
     }
     sparse_.backwardSolve(x);
+}
+
+void BlockLdl::solve2(double* x, double* y) const {
+    sparse_.forwardSolve2(x, y);
+    sparse_.diagonalSolve2(x, y);
+    if (s_ == 0) {
+        sparse_.backwardSolve2(x, y);
+        return;
+    }
+    switch (s_) {
+    case 3: solveCoupling2<3>(x, y); break;
+    case 8: solveCoupling2<8>(x, y); break;
+    case 11: solveCoupling2<11>(x, y); break;
+    default: solveCoupling2<0>(x, y); break;
+    }
+    sparse_.backwardSolve2(x, y);
 }
 
 }  // namespace conic

@@ -31,6 +31,8 @@ public:
     /// Kx: values in the pattern's storage order; sign[k] = expected sign of pivot k.
     int factor(const std::vector<double>& Kx, const std::vector<int>& sign, double eps, double delta);
     void solve(double* x) const;
+    /// x ← K⁻¹x and y ← K⁻¹y in one pass over the factor (each exactly as solve() would do it).
+    void solve2(double* x, double* y) const;
 
     int size() const { return n_; }
     int trailing() const { return s_; }
@@ -45,6 +47,8 @@ private:
     void rowsAndSchur();
     template <int S>
     void solveCoupling(double* x) const;
+    template <int S>
+    void solveCoupling2(double* x, double* y) const;
 
     int n_ = 0, s_ = 0, n1_ = 0;
     SparseLdl sparse_;
@@ -60,7 +64,7 @@ private:
     std::vector<double> dinvRows_;                // D₁⁻¹ at the stored rows
     Eigen::MatrixXd S_;                           // Schur complement (lower part), then its unit-lower factor
     Eigen::VectorXd D2inv_;
-    mutable std::vector<double> t2_;
+    mutable std::vector<double> t2_, t2b_;
     const std::vector<double>* kx_ = nullptr;     // the values being factored (during factor())              // x₂ in solve() when s is not a compile-time size
 };
 

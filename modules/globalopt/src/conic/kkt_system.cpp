@@ -408,6 +408,8 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     corr_.assign(dim_, 0.0);
     res2_.assign(dim_, 0.0);
     rhsPerm_.assign(dim_, 0.0);
+    rhsPermB_.assign(dim_, 0.0);
+    workB_.assign(dim_, 0.0);
     refreshData();
 }
 
@@ -487,8 +489,31 @@ void KktSystem::multiplyTrue(const double* v, double* out) const {
 double KktSystem::solve(const double* rhs, double* sol, int refineSteps) {
     // Everything in the permuted order of the factor: rhs is permuted once, the solution
     // unpermuted once, and the residuals are products with the permuted matrix itself.
-    const double* b = rhsPerm_.data();
     for (int i = 0; i < dim_; ++i) rhsPerm_[perm_[i]] = rhs[i];
+    // work ← K̃⁻¹ rhs
+    std::copy(rhsPerm_.begin(), rhsPerm_.end(), work_.begin());
+    ldl_.solve(work_.data());
+    ++numSolve_;
+    return refineAndUnpermute(rhs, rhsPerm_.data(), work_, sol, refineSteps);
+}
+
+double KktSystem::solve2(const double* rhs, double* sol, const double* rhs2, double* sol2, int refineSteps,
+                         double* residual2) {
+    for (int i = 0; i < dim_; ++i) {
+        rhsPerm_[perm_[i]] = rhs[i];
+        rhsPermB_[perm_[i]] = rhs2[i];
+    }
+    std::copy(rhsPerm_.begin(), rhsPerm_.end(), work_.begin());
+    std::copy(rhsPermB_.begin(), rhsPermB_.end(), workB_.begin());
+    ldl_.solve2(work_.data(), workB_.data());
+    numSolve_ += 2;
+    const double res = refineAndUnpermute(rhs, rhsPerm_.data(), work_, sol, refineSteps);
+    *residual2 = refineAndUnpermute(rhs2, rhsPermB_.data(), workB_, sol2, refineSteps);
+    return res;
+}
+
+double KktSystem::refineAndUnpermute(const double* rhs, const double* b, std::vector<double>& work, double* sol,
+                                     int refineSteps) {
     auto residual = [&](const double* v, double* r) {
         multiplyTrue(v, r);
         double nrm = 0;
@@ -501,12 +526,8 @@ double KktSystem::solve(const double* rhs, double* sol, int refineSteps) {
         return std::isfinite(nrm) && !nan ? nrm : std::numeric_limits<double>::infinity();
     };
     auto unpermute = [&]() {
-        for (int i = 0; i < dim_; ++i) sol[i] = work_[perm_[i]];
+        for (int i = 0; i < dim_; ++i) sol[i] = work[perm_[i]];
     };
-    // work ← K̃⁻¹ rhs
-    std::copy(rhsPerm_.begin(), rhsPerm_.end(), work_.begin());
-    ldl_.solve(work_.data());
-    ++numSolve_;
     if (refineSteps < 0) {  // caller accepts the regularised solve unchecked
         unpermute();
         return 0;
@@ -514,7 +535,7 @@ double KktSystem::solve(const double* rhs, double* sol, int refineSteps) {
 
     double rhsNorm = 0;
     for (int i = 0; i < dim_; ++i) rhsNorm = std::max(rhsNorm, std::abs(rhs[i]));
-    double resNorm = residual(work_.data(), res_.data());
+    double resNorm = residual(work.data(), res_.data());
     // Refine while the residual is above Clarabel's default (1e-12 + 1e-13·‖rhs‖) and each step
     // still gains at least a factor 5.
     const double target = 1e-10 + 1e-11 * rhsNorm;
@@ -522,10 +543,10 @@ double KktSystem::solve(const double* rhs, double* sol, int refineSteps) {
         std::copy(res_.begin(), res_.end(), corr_.begin());
         ldl_.solve(corr_.data());
         ++numSolve_;
-        for (int i = 0; i < dim_; ++i) corr_[i] += work_[i];
+        for (int i = 0; i < dim_; ++i) corr_[i] += work[i];
         const double newNorm = residual(corr_.data(), res2_.data());
         if (!(newNorm < resNorm)) break;  // refinement stalled: keep the better iterate
-        std::swap(work_, corr_);
+        std::swap(work, corr_);
         std::swap(res_, res2_);
         const bool slow = newNorm > resNorm / 5;
         resNorm = newNorm;

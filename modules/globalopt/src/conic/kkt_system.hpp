@@ -39,6 +39,11 @@ public:
     /// rhs and sol are of length n + p + m: (x, y, z) stacked. Returns the final residual ∞-norm;
     /// refineSteps < 0 skips the residual (and refinement) altogether and returns 0.
     double solve(const double* rhs, double* sol, int refineSteps);
+    /// solve() on two right-hand sides with one pass over the factor for the first solve (the
+    /// refinement, if any, then runs for each on its own). Each result is exactly what solve() gives;
+    /// returns the first one's residual, the second's in *residual2.
+    double solve2(const double* rhs, double* sol, const double* rhs2, double* sol2, int refineSteps,
+                  double* residual2);
 
     /// Changes the static regularisation δ (written at the next factor()).
     void setStaticReg(double delta);
@@ -54,6 +59,10 @@ public:
 private:
     void writeStaticReg();                                  // δ into the x and y diagonals
     void multiplyTrue(const double* v, double* out) const;  // out ← K v without δ (permuted order)
+    /// After work ← K̃⁻¹b (b, work permuted): the residual check and refinement, then sol ← work
+    /// unpermuted. rhs is b in the original order (for its norm).
+    double refineAndUnpermute(const double* rhs, const double* b, std::vector<double>& work, double* sol,
+                              int refineSteps);
 
     const SparseMatrix* A_ = nullptr;
     const SparseMatrix* G_ = nullptr;
@@ -72,6 +81,7 @@ private:
     std::vector<double> socW2_;                      // scratch for one SOC block
     BlockLdl ldl_;
     std::vector<double> rhsPerm_, work_, res_, res2_, corr_;  // permuted order
+    std::vector<double> rhsPermB_, workB_;                   // the second right-hand side of solve2
 };
 
 }  // namespace conic

@@ -155,6 +155,46 @@ void SparseLdl::backwardSolve(double* x) const {
     }
 }
 
+void SparseLdl::forwardSolve2(double* x, double* y) const {
+    for (int i = 0; i < n_; ++i) {
+        const double xi = x[i], yi = y[i];
+        if (xi == 0 && yi == 0) continue;
+        if (xi == 0) {
+            for (int j = Lp_[i]; j < Lp_[i + 1]; ++j) y[Li_[j]] -= Lx_[j] * yi;
+        } else if (yi == 0) {
+            for (int j = Lp_[i]; j < Lp_[i + 1]; ++j) x[Li_[j]] -= Lx_[j] * xi;
+        } else {
+            for (int j = Lp_[i]; j < Lp_[i + 1]; ++j) {
+                const int r = Li_[j];
+                const double l = Lx_[j];
+                x[r] -= l * xi;
+                y[r] -= l * yi;
+            }
+        }
+    }
+}
+
+void SparseLdl::diagonalSolve2(double* x, double* y) const {
+    for (int i = 0; i < n_; ++i) {
+        x[i] *= Dinv_[i];
+        y[i] *= Dinv_[i];
+    }
+}
+
+void SparseLdl::backwardSolve2(double* x, double* y) const {
+    for (int i = n_ - 1; i >= 0; --i) {
+        double xi = x[i], yi = y[i];
+        for (int j = Lp_[i]; j < Lp_[i + 1]; ++j) {
+            const int r = Li_[j];
+            const double l = Lx_[j];
+            xi -= l * x[r];
+            yi -= l * y[r];
+        }
+        x[i] = xi;
+        y[i] = yi;
+    }
+}
+
 void SparseLdl::solve(double* x) const {
     forwardSolve(x);
     diagonalSolve(x);

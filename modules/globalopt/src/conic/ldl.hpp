@@ -31,6 +31,11 @@ public:
     void forwardSolve(double* x) const;
     void diagonalSolve(double* x) const;
     void backwardSolve(double* x) const;
+    /// The same stages on two right-hand sides at once (one pass over the factor; each vector gets
+    /// exactly the operations the one-vector stage would make).
+    void forwardSolve2(double* x, double* y) const;
+    void diagonalSolve2(double* x, double* y) const;
+    void backwardSolve2(double* x, double* y) const;
 
     /// The factor, column-compressed (strictly lower part; unit diagonal implied), and D⁻¹.
     const std::vector<int>& colStart() const { return Lp_; }

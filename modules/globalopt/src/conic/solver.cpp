@@ -118,12 +118,13 @@ Status Solver::solve() {
             d.rhs.head(d.n) = -d.cI;  // K·sol1 = (−c, b, h): the direction of τ
             d.rhs.segment(d.n, d.p) = d.bI;
             d.rhs.segment(d.n + d.p, d.m) = d.h;
-            d.factorAndSolve(false, d.mu > d.refineBelowMu ? -1 : st.refineSteps, info);
-
-            // --- affine (predictor) step: d_s = λ∘λ, d_κ = τκ
+            // --- affine (predictor) step: d_s = λ∘λ, d_κ = τκ; its system is solved with sol1's
+            // in one pass over the factor
             const auto& lambda = d.cones.lambda();
             d.cones.product(lambda.data(), lambda.data(), d.dsCorr.data());
-            d.direction(1.0, d.dsCorr, d.tau * d.kappa);
+            d.directionRhs(1.0, d.dsCorr, d.rhsB);
+            d.factorAndSolve(false, d.mu > d.refineBelowMu ? -1 : st.refineSteps, info, true);
+            d.directionFinish(1.0, d.tau * d.kappa);
             auto t2 = Clock::now();
             info.timeKkt += seconds(t1, t2);
             const double alphaAff = d.stepLength(1.0);

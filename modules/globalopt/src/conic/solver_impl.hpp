@@ -96,7 +96,7 @@ struct Solver::Impl {
     double tau = 1, kappa = 1;
     Vector rx, ry, rz;
     double rtau = 0;
-    Vector rhs, sol1, sol2;  // stacked (x, y, z)
+    Vector rhs, rhsB, sol1, sol2;  // stacked (x, y, z)
     Vector dx, dy, dz, ds;
     double dtau = 0, dkappa = 0;
     Vector dsCorr, t1, t2, t3;  // length m
@@ -119,7 +119,12 @@ struct Solver::Impl {
     double polishedDualBound();
     /// Solves for the direction given the right-hand sides; fills dx, dy, dz, ds, dtau, dkappa.
     void direction(double dScale, const Vector& dsTarget, double dkappaTarget);
-    void factorAndSolve(bool identity, int refine, Info& info);
+    /// The two halves of direction(): its right-hand side (into out; t1, t2 hold λ \ d_s, W(λ \ d_s)),
+    /// and, once sol2 solves it, the step from sol1 and sol2.
+    void directionRhs(double dScale, const Vector& dsTarget, Vector& out);
+    void directionFinish(double dScale, double dkappaTarget);
+    /// Factors and solves K·sol1 = rhs (and, with both, K·sol2 = rhsB in the same pass).
+    void factorAndSolve(bool identity, int refine, Info& info, bool both = false);
     double mu = 0, refineBelowMu = 0;  // current μ; refine the direction solves only below this
     double stepLength(double alphaMax);
     void finish(Status status);

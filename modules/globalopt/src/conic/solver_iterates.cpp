@@ -17,18 +17,17 @@ void Solver::Impl::initialPoint(Info& info) {
     rhs.setZero();
     rhs.segment(n, p) = bI;
     rhs.segment(n + p, m) = h;
-    factorAndSolve(true, set.refineSteps, info);
+    rhsB.setZero();
+    rhsB.head(n) = -cI;
+    factorAndSolve(true, set.refineSteps, info, true);  // both systems, one pass over the factor
     x = sol1.head(n);
     s = -sol1.segment(n + p, m);
     double a = cones.maxViolation(s.data());
     if (a >= 0)
         cones.shift(s.data(), 1 + a);
 
-    rhs.setZero();
-    rhs.head(n) = -cI;
-    kkt.solve(rhs.data(), sol1.data(), set.refineSteps);
-    y = sol1.segment(n, p);
-    z = sol1.segment(n + p, m);
+    y = sol2.segment(n, p);
+    z = sol2.segment(n + p, m);
     a = cones.maxViolation(z.data());
     if (a >= 0)
         cones.shift(z.data(), 1 + a);

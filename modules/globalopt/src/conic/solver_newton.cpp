@@ -13,7 +13,7 @@ namespace conic {
 
 using namespace detail;
 
-void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info) {
+void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info, bool both) {
     const double rhsNorm = infNorm(rhs);
     double reg = set.staticReg, bestReg = reg, bestRes = kInf;
     auto factorWith = [&](double delta) {
@@ -23,9 +23,18 @@ void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info) {
         else
             kkt.factor(cones, set.dynamicRegEps, set.dynamicRegDelta);
     };
+    auto solveWith = [&]() {
+        if (!both)
+            return kkt.solve(rhs.data(), sol1.data(), refine);
+        double resB = 0;
+        const double res = kkt.solve2(rhs.data(), sol1.data(), rhsB.data(), sol2.data(), refine, &resB);
+        if (set.verbose > 1)
+            std::printf("     kkt residual %.2e (rhs %.2e)\n", resB, rhsB.lpNorm<Eigen::Infinity>());
+        return res;
+    };
     for (int attempt = 0;; ++attempt) {
         factorWith(reg);
-        const double res = kkt.solve(rhs.data(), sol1.data(), refine);
+        const double res = solveWith();
         if (set.verbose > 1)
             std::printf("     factor with reg %.1e: residual %.2e\n", reg, res);
         if (res <= 1e-7 * (1 + rhsNorm))
@@ -35,7 +44,7 @@ void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info) {
             bestReg = reg;
         } else if (reg != bestReg) {  // worse than a smaller δ: go back to the best one
             factorWith(bestReg);
-            kkt.solve(rhs.data(), sol1.data(), refine);
+            solveWith();
             return;
         }
         if (attempt == 3)
@@ -49,19 +58,26 @@ void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info) {
 // target λ∘λ + corrections − σμe), d_κ = dkappaTarget. Uses sol1 = K⁻¹(−c, b, h) computed this
 // iteration.
 void Solver::Impl::direction(double dScale, const Vector& dsTarget, double dkappaTarget) {
-    // t1 ← λ \ d_s, t2 ← W t1
-    cones.inverseProduct(cones.lambda().data(), dsTarget.data(), t1.data());
-    cones.applyW(t1.data(), t2.data());
-    rhs.head(n) = -dScale * rx;
-    rhs.segment(n, p) = -dScale * ry;
-    rhs.segment(n + p, m) = -dScale * rz + t2;
+    directionRhs(dScale, dsTarget, rhs);
     // Far from the solution (μ well above its final size) the regularised solve is accurate enough
     // for a Newton direction: skip the residual check and refinement, which cost as much again.
     const int refine = mu > refineBelowMu ? -1 : set.refineSteps;
     const double res2 = kkt.solve(rhs.data(), sol2.data(), refine);
     if (set.verbose > 1)
         std::printf("     kkt residual %.2e (rhs %.2e)\n", res2, rhs.lpNorm<Eigen::Infinity>());
+    directionFinish(dScale, dkappaTarget);
+}
 
+void Solver::Impl::directionRhs(double dScale, const Vector& dsTarget, Vector& out) {
+    // t1 ← λ \ d_s, t2 ← W t1
+    cones.inverseProduct(cones.lambda().data(), dsTarget.data(), t1.data());
+    cones.applyW(t1.data(), t2.data());
+    out.head(n) = -dScale * rx;
+    out.segment(n, p) = -dScale * ry;
+    out.segment(n + p, m) = -dScale * rz + t2;
+}
+
+void Solver::Impl::directionFinish(double dScale, double dkappaTarget) {
     const double q1 = cI.dot(sol1.head(n)) + bI.dot(sol1.segment(n, p)) + h.dot(sol1.segment(n + p, m));
     const double q2 = cI.dot(sol2.head(n)) + bI.dot(sol2.segment(n, p)) + h.dot(sol2.segment(n + p, m));
     const double dtauTarget = dScale * rtau;

@@ -46,6 +46,7 @@ void Solver::Impl::setupInternal() {
     ry.setZero(p);
     rz.setZero(m);
     rhs.setZero(N);
+    rhsB.setZero(N);
     sol1.setZero(N);
     sol2.setZero(N);
     dx.setZero(n);
