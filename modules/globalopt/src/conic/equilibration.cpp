@@ -15,16 +15,38 @@ double clampScale(double v) { return std::min(kMaxScale, std::max(kMinScale, v))
 
 /// Running ∞-norms of the rows and columns of diag(E) M diag(D).
 void norms(const SparseMatrix& M, const Vector& E, const Vector& D, Vector& col, Vector& row) {
+    // Maxima are exact and order-free: the column's runs as four partial maxima (the long columns of
+    // the shared unknowns would otherwise be one chain of dependent max operations).
+    const int* colStart = M.outerIndexPtr();
+    const int* rowIndex = M.innerIndexPtr();
+    const double* val = M.valuePtr();
+    const double* e = E.data();
+    double* r = row.data();
     for (int j = 0; j < M.outerSize(); ++j) {
         const double dj = D[j];
-        double cj = col[j];  // in a register: through col it could alias row
-        for (int k = M.outerIndexPtr()[j]; k < M.outerIndexPtr()[j + 1]; ++k) {
-            const int i = M.innerIndexPtr()[k];
-            const double v = std::abs(M.valuePtr()[k]) * E[i] * dj;
-            cj = std::max(cj, v);
-            row[i] = std::max(row[i], v);
+        double c0 = col[j], c1 = 0, c2 = 0, c3 = 0;  // in registers: through col it could alias row
+        int k = colStart[j];
+        const int end = colStart[j + 1];
+        for (; k + 4 <= end; k += 4) {
+            const int i0 = rowIndex[k], i1 = rowIndex[k + 1], i2 = rowIndex[k + 2], i3 = rowIndex[k + 3];
+            const double v0 = std::abs(val[k]) * e[i0] * dj, v1 = std::abs(val[k + 1]) * e[i1] * dj,
+                         v2 = std::abs(val[k + 2]) * e[i2] * dj, v3 = std::abs(val[k + 3]) * e[i3] * dj;
+            c0 = std::max(c0, v0);
+            c1 = std::max(c1, v1);
+            c2 = std::max(c2, v2);
+            c3 = std::max(c3, v3);
+            r[i0] = std::max(r[i0], v0);
+            r[i1] = std::max(r[i1], v1);
+            r[i2] = std::max(r[i2], v2);
+            r[i3] = std::max(r[i3], v3);
         }
-        col[j] = cj;
+        for (; k < end; ++k) {
+            const int i = rowIndex[k];
+            const double v = std::abs(val[k]) * e[i] * dj;
+            c0 = std::max(c0, v);
+            r[i] = std::max(r[i], v);
+        }
+        col[j] = std::max(std::max(c0, c1), std::max(c2, c3));
     }
 }
 

@@ -56,21 +56,23 @@ SparseMatrix mapRotatedMatrix(const SparseMatrix& G, const std::vector<int>& sta
             emit(o + 1, r * (u - v));
         }
     };
-    std::vector<int> colStart(G.cols() + 1, 0);
+    // Written straight into the result's compressed arrays (no intermediate copy).
+    SparseMatrix out(G.rows(), G.cols());
+    int* colStart = out.outerIndexPtr();  // zeroed by the constructor
     for (int j = 0; j < G.cols(); ++j) {
         int c = 0;
         forEach(j, [&](int, double) { ++c; });
         colStart[j + 1] = colStart[j] + c;
     }
-    std::vector<int> rowIndex(colStart.back());
-    std::vector<double> values(colStart.back());
+    out.resizeNonZeros(colStart[G.cols()]);
+    int* rowIndex = out.innerIndexPtr();
+    double* values = out.valuePtr();
     for (int j = 0, q = 0; j < G.cols(); ++j)
         forEach(j, [&](int i, double v) {
             rowIndex[q] = i;
             values[q++] = v;
         });
-    return Eigen::Map<const SparseMatrix>(G.rows(), G.cols(), colStart.back(), colStart.data(), rowIndex.data(),
-                                          values.data());
+    return out;
 }
 
 }  // namespace conic
