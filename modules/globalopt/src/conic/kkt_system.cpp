@@ -410,6 +410,9 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     rhsPerm_.assign(dim_, 0.0);
     rhsPermB_.assign(dim_, 0.0);
     workB_.assign(dim_, 0.0);
+    resB_.assign(dim_, 0.0);
+    res2B_.assign(dim_, 0.0);
+    corrB_.assign(dim_, 0.0);
     refreshData();
 }
 
@@ -486,6 +489,42 @@ void KktSystem::multiplyTrue(const double* v, double* out) const {
     }
 }
 
+void KktSystem::multiplyTrue2(const double* v, const double* w, double* out, double* outW) const {
+    // multiplyTrue on two vectors in one pass over the matrix (each gets exactly its operations).
+    const double delta = factoredDelta_;
+    const int* Ki = Ki_.data();
+    const double* Kx = Kx_.data();
+    for (int j = 0; j < dim_; ++j) {
+        const double vj = v[j], wj = w[j];
+        double acc0 = -delta * sign_[j] * vj, acc1 = 0;
+        double accW0 = -delta * sign_[j] * wj, accW1 = 0;
+        out[j] = 0;
+        outW[j] = 0;
+        int q = Kp_[j];
+        const int end = Kp_[j + 1];
+        for (; q + 1 < end; q += 2) {
+            const int i0 = Ki[q], i1 = Ki[q + 1];
+            const double k0 = Kx[q], k1 = Kx[q + 1];
+            acc0 += k0 * v[i0];
+            acc1 += k1 * v[i1];
+            accW0 += k0 * w[i0];
+            accW1 += k1 * w[i1];
+            out[i0] += k0 * vj;
+            out[i1] += k1 * vj;
+            outW[i0] += k0 * wj;
+            outW[i1] += k1 * wj;
+        }
+        if (q < end) {
+            acc0 += Kx[q] * v[Ki[q]];
+            accW0 += Kx[q] * w[Ki[q]];
+            out[Ki[q]] += Kx[q] * vj;
+            outW[Ki[q]] += Kx[q] * wj;
+        }
+        out[j] = acc0 + acc1;
+        outW[j] = accW0 + accW1;
+    }
+}
+
 double KktSystem::solve(const double* rhs, double* sol, int refineSteps) {
     // Everything in the permuted order of the factor: rhs is permuted once, the solution
     // unpermuted once, and the residuals are products with the permuted matrix itself.
@@ -507,24 +546,94 @@ double KktSystem::solve2(const double* rhs, double* sol, const double* rhs2, dou
     std::copy(rhsPermB_.begin(), rhsPermB_.end(), workB_.begin());
     ldl_.solve2(work_.data(), workB_.data());
     numSolve_ += 2;
-    const double res = refineAndUnpermute(rhs, rhsPerm_.data(), work_, sol, refineSteps);
-    *residual2 = refineAndUnpermute(rhs2, rhsPermB_.data(), workB_, sol2, refineSteps);
-    return res;
+    if (refineSteps < 0) {
+        for (int i = 0; i < dim_; ++i) {
+            sol[i] = work_[perm_[i]];
+            sol2[i] = workB_[perm_[i]];
+        }
+        *residual2 = 0;
+        return 0;
+    }
+    // The refinement of refineAndUnpermute for both systems in lockstep: while both still refine,
+    // their products and correction solves share the passes; each follows its own stopping rule.
+    const double targetA = refineTarget(rhs), targetB = refineTarget(rhs2);
+    multiplyTrue2(work_.data(), workB_.data(), res_.data(), resB_.data());
+    double normA = finishResidual(rhsPerm_.data(), res_.data()), normB = finishResidual(rhsPermB_.data(), resB_.data());
+    bool activeA = normA > targetA, activeB = normB > targetB;
+    for (int step = 0; step < refineSteps && (activeA || activeB); ++step) {
+        double newA = 0, newB = 0;
+        if (activeA && activeB) {
+            std::copy(res_.begin(), res_.end(), corr_.begin());
+            std::copy(resB_.begin(), resB_.end(), corrB_.begin());
+            ldl_.solve2(corr_.data(), corrB_.data());
+            numSolve_ += 2;
+            for (int i = 0; i < dim_; ++i) {
+                corr_[i] += work_[i];
+                corrB_[i] += workB_[i];
+            }
+            multiplyTrue2(corr_.data(), corrB_.data(), res2_.data(), res2B_.data());
+            newA = finishResidual(rhsPerm_.data(), res2_.data());
+            newB = finishResidual(rhsPermB_.data(), res2B_.data());
+        } else if (activeA) {
+            newA = correctionStep(rhsPerm_.data(), work_, res_, corr_, res2_);
+        } else {
+            newB = correctionStep(rhsPermB_.data(), workB_, resB_, corrB_, res2B_);
+        }
+        if (activeA) activeA = acceptStep(newA, normA, targetA, work_, corr_, res_, res2_);
+        if (activeB) activeB = acceptStep(newB, normB, targetB, workB_, corrB_, resB_, res2B_);
+    }
+    for (int i = 0; i < dim_; ++i) {
+        sol[i] = work_[perm_[i]];
+        sol2[i] = workB_[perm_[i]];
+    }
+    *residual2 = normB;
+    return normA;
+}
+
+double KktSystem::refineTarget(const double* rhs) const {
+    // Refine while the residual is above Clarabel's default (1e-12 + 1e-13·‖rhs‖) and each step
+    // still gains at least a factor 5.
+    double rhsNorm = 0;
+    for (int i = 0; i < dim_; ++i) rhsNorm = std::max(rhsNorm, std::abs(rhs[i]));
+    return 1e-10 + 1e-11 * rhsNorm;
+}
+
+double KktSystem::finishResidual(const double* b, double* r) const {
+    // r ← b − r (r held K v), and its ∞-norm (∞ if anything is not finite)
+    double nrm = 0;
+    bool nan = false;
+    for (int i = 0; i < dim_; ++i) {
+        r[i] = b[i] - r[i];
+        nrm = std::max(nrm, std::abs(r[i]));
+        nan |= std::isnan(r[i]);
+    }
+    return std::isfinite(nrm) && !nan ? nrm : std::numeric_limits<double>::infinity();
+}
+
+double KktSystem::correctionStep(const double* b, const std::vector<double>& work, const std::vector<double>& res,
+                                 std::vector<double>& corr, std::vector<double>& res2) {
+    // corr ← work + K̃⁻¹res, res2 ← b − K corr; returns ‖res2‖
+    std::copy(res.begin(), res.end(), corr.begin());
+    ldl_.solve(corr.data());
+    ++numSolve_;
+    for (int i = 0; i < dim_; ++i) corr[i] += work[i];
+    multiplyTrue(corr.data(), res2.data());
+    return finishResidual(b, res2.data());
+}
+
+bool KktSystem::acceptStep(double newNorm, double& resNorm, double target, std::vector<double>& work,
+                           std::vector<double>& corr, std::vector<double>& res, std::vector<double>& res2) {
+    // Keeps the correction if it lowered the residual; returns whether to refine further.
+    if (!(newNorm < resNorm)) return false;  // refinement stalled: keep the better iterate
+    std::swap(work, corr);
+    std::swap(res, res2);
+    const bool slow = newNorm > resNorm / 5;
+    resNorm = newNorm;
+    return !slow && resNorm > target;
 }
 
 double KktSystem::refineAndUnpermute(const double* rhs, const double* b, std::vector<double>& work, double* sol,
                                      int refineSteps) {
-    auto residual = [&](const double* v, double* r) {
-        multiplyTrue(v, r);
-        double nrm = 0;
-        bool nan = false;
-        for (int i = 0; i < dim_; ++i) {
-            r[i] = b[i] - r[i];
-            nrm = std::max(nrm, std::abs(r[i]));
-            nan |= std::isnan(r[i]);
-        }
-        return std::isfinite(nrm) && !nan ? nrm : std::numeric_limits<double>::infinity();
-    };
     auto unpermute = [&]() {
         for (int i = 0; i < dim_; ++i) sol[i] = work[perm_[i]];
     };
@@ -532,25 +641,13 @@ double KktSystem::refineAndUnpermute(const double* rhs, const double* b, std::ve
         unpermute();
         return 0;
     }
-
-    double rhsNorm = 0;
-    for (int i = 0; i < dim_; ++i) rhsNorm = std::max(rhsNorm, std::abs(rhs[i]));
-    double resNorm = residual(work.data(), res_.data());
-    // Refine while the residual is above Clarabel's default (1e-12 + 1e-13·‖rhs‖) and each step
-    // still gains at least a factor 5.
-    const double target = 1e-10 + 1e-11 * rhsNorm;
-    for (int step = 0; step < refineSteps && resNorm > target; ++step) {
-        std::copy(res_.begin(), res_.end(), corr_.begin());
-        ldl_.solve(corr_.data());
-        ++numSolve_;
-        for (int i = 0; i < dim_; ++i) corr_[i] += work[i];
-        const double newNorm = residual(corr_.data(), res2_.data());
-        if (!(newNorm < resNorm)) break;  // refinement stalled: keep the better iterate
-        std::swap(work, corr_);
-        std::swap(res_, res2_);
-        const bool slow = newNorm > resNorm / 5;
-        resNorm = newNorm;
-        if (slow) break;
+    const double target = refineTarget(rhs);
+    multiplyTrue(work.data(), res_.data());
+    double resNorm = finishResidual(b, res_.data());
+    bool active = resNorm > target;
+    for (int step = 0; step < refineSteps && active; ++step) {
+        const double newNorm = correctionStep(b, work, res_, corr_, res2_);
+        active = acceptStep(newNorm, resNorm, target, work, corr_, res_, res2_);
     }
     unpermute();
     return resNorm;

@@ -59,10 +59,18 @@ public:
 private:
     void writeStaticReg();                                  // δ into the x and y diagonals
     void multiplyTrue(const double* v, double* out) const;  // out ← K v without δ (permuted order)
+    void multiplyTrue2(const double* v, const double* w, double* out, double* outW) const;  // both at once
     /// After work ← K̃⁻¹b (b, work permuted): the residual check and refinement, then sol ← work
     /// unpermuted. rhs is b in the original order (for its norm).
     double refineAndUnpermute(const double* rhs, const double* b, std::vector<double>& work, double* sol,
                               int refineSteps);
+    // The pieces of the refinement (shared by refineAndUnpermute and solve2).
+    double refineTarget(const double* rhs) const;
+    double finishResidual(const double* b, double* r) const;
+    double correctionStep(const double* b, const std::vector<double>& work, const std::vector<double>& res,
+                          std::vector<double>& corr, std::vector<double>& res2);
+    static bool acceptStep(double newNorm, double& resNorm, double target, std::vector<double>& work,
+                           std::vector<double>& corr, std::vector<double>& res, std::vector<double>& res2);
 
     const SparseMatrix* A_ = nullptr;
     const SparseMatrix* G_ = nullptr;
@@ -81,7 +89,7 @@ private:
     std::vector<double> socW2_;                      // scratch for one SOC block
     BlockLdl ldl_;
     std::vector<double> rhsPerm_, work_, res_, res2_, corr_;  // permuted order
-    std::vector<double> rhsPermB_, workB_;                   // the second right-hand side of solve2
+    std::vector<double> rhsPermB_, workB_, resB_, res2B_, corrB_;  // the second system of solve2
 };
 
 }  // namespace conic
