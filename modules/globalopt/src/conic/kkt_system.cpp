@@ -94,7 +94,9 @@ std::vector<int> localArrowOrder(const Eigen::SparseMatrix<double, Eigen::ColMaj
     using Mask = unsigned long long;
     constexpr int kMaxComp = 64;
     const int N = static_cast<int>(pat.cols());
-    if (N < 8) return {};
+    // Small systems keep the minimum-degree path: its analysis costs next to nothing there, and
+    // it gives them the factor (and so the rounding) they always had.
+    if (N < 64) return {};
     const int* Pp = pat.outerIndexPtr();
     const int* Pi = pat.innerIndexPtr();
     std::vector<int> degree(N);
