@@ -102,6 +102,7 @@ std::vector<int> localArrowOrder(const Eigen::SparseMatrix<double, Eigen::ColMaj
     std::vector<int> degree(N);
     for (int j = 0; j < N; ++j) degree[j] = Pp[j + 1] - Pp[j];
     std::vector<int> sortedDeg(degree);
+    std::nth_element(sortedDeg.begin(), sortedDeg.begin() + N / 2, sortedDeg.end());
     const int threshold = std::max(12, 3 * sortedDeg[N / 2]);  // the shared columns stand out by far
     shared.assign(N, 0);
     int numShared = 0;
