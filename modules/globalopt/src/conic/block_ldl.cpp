@@ -55,11 +55,42 @@ void BlockLdl::analyse(int n, const std::vector<int>& colStart, const std::vecto
         }
         lStart_.push_back(static_cast<int>(lTarget_.size()));
     }
+    // The same dependencies by target row (pull order), ascending in the source row as the
+    // column-by-column order visits them; and K₁₂ by stored row.
+    const int R = static_cast<int>(rows_.size());
+    pullStart_.assign(R + 1, 0);
+    for (int t : lTarget_) pullStart_[t + 1]++;
+    for (int r = 0; r < R; ++r) pullStart_[r + 1] += pullStart_[r];
+    pullRow_.resize(lTarget_.size());
+    pullIdx_.resize(lTarget_.size());
+    {
+        std::vector<int> next(pullStart_.begin(), pullStart_.end() - 1);
+        for (int k = 0; k < R; ++k)
+            for (int q = lStart_[k]; q < lStart_[k + 1]; ++q) {
+                const int at = next[lTarget_[q]]++;
+                pullRow_[at] = k;
+                pullIdx_[at] = Lp[rows_[k]] + (q - lStart_[k]);
+            }
+    }
+    k12Start_.assign(R + 1, 0);
+    for (int r : row12_) k12Start_[r + 1]++;
+    for (int r = 0; r < R; ++r) k12Start_[r + 1] += k12Start_[r];
+    k12Col_.resize(row12_.size());
+    k12Idx_.resize(row12_.size());
+    {
+        std::vector<int> next(k12Start_.begin(), k12Start_.end() - 1);
+        for (size_t q = 0; q < row12_.size(); ++q) {
+            const int at = next[row12_[q]]++;
+            k12Col_[at] = col12_[q];
+            k12Idx_[at] = idx12_[q];
+        }
+    }
     W_.setZero(rows_.size(), s_);
     dinvRows_.assign(rows_.size(), 0.0);
     S_.setZero(s_, s_);
     D2inv_.setZero(s_);
     t2_.assign(s_, 0.0);
+    t2b_.assign(s_, 0.0);
 }
 
 int BlockLdl::nonzerosL() const {
@@ -67,42 +98,40 @@ int BlockLdl::nonzerosL() const {
 }
 
 template <int S>
-void BlockLdl::forwardRows() {
-    // W ← L₁₁⁻¹W by columns of L: row Li[q] of W −= L(Li[q], i)·row i.
-    const int s = S > 0 ? S : s_;
-    const std::vector<int>& Lp = sparse_.colStart();
-    const std::vector<double>& Lx = sparse_.values();
-    double* W = W_.data();
-    for (size_t k = 0; k < rows_.size(); ++k) {
-        const double* wk = W + k * s;
-        const double* l = Lx.data() + Lp[rows_[k]] - lStart_[k];
-        for (int q = lStart_[k]; q < lStart_[k + 1]; ++q) {
-            double* wr = W + static_cast<size_t>(lTarget_[q]) * s;
-            const double lq = l[q];
-            for (int c = 0; c < s; ++c) wr[c] -= lq * wk[c];
-        }
-    }
-}
-
-template <int S>
-void BlockLdl::schurUpdate() {
-    // lower part of S −= Wᵀ D₁⁻¹ W (S is column-major). Four rows of W at a time: each entry of S is
-    // loaded and stored once per four rank-one terms (one at a time, the loads and stores of S bound
-    // the loop, twice as slow).
+void BlockLdl::rowsAndSchur() {
+    // Row r of W = K₁₂(r, :) − Σ_k L(r, k)·W(k, :), the k ascending: the same operations, in the same
+    // order, as pushing each finished row into the rows below it. Lower part of S −= Wᵀ D₁⁻¹ W
+    // (S column-major), four rows of W at a time: each entry of S is loaded and stored once per four
+    // rank-one terms (the same sums as one row at a time).
     constexpr int kRows = 4;
     const int s = S > 0 ? S : s_;
-    const double* W = W_.data();
+    const std::vector<double>& Lx = sparse_.values();
+    const std::vector<double>& Dinv = sparse_.inverseDiagonal();
+    double* W = W_.data();
     double* Sd = S_.data();
-    const size_t r = rows_.size();
-    size_t k = 0;
-    for (; k + kRows <= r; k += kRows) {
-        const double* w = W + k * s;
+    const int R = static_cast<int>(rows_.size());
+    const double* Kx = kx_->data();
+    auto buildRow = [&](int r) {
+        double* wr = W + static_cast<size_t>(r) * s;
+        for (int c = 0; c < s; ++c) wr[c] = 0;
+        for (int q = k12Start_[r]; q < k12Start_[r + 1]; ++q) wr[k12Col_[q]] = Kx[k12Idx_[q]];
+        for (int q = pullStart_[r]; q < pullStart_[r + 1]; ++q) {
+            const double* wk = W + static_cast<size_t>(pullRow_[q]) * s;
+            const double lq = Lx[pullIdx_[q]];
+            for (int c = 0; c < s; ++c) wr[c] -= lq * wk[c];
+        }
+        dinvRows_[r] = Dinv[rows_[r]];
+    };
+    int k = 0;
+    for (; k + kRows <= R; k += kRows) {
+        for (int r = k; r < k + kRows; ++r) buildRow(r);
+        const double* w = W + static_cast<size_t>(k) * s;
         const double* d = dinvRows_.data() + k;
         for (int b = 0; b < s; ++b) {
             const double w0 = d[0] * w[b], w1 = d[1] * w[s + b], w2 = d[2] * w[2 * s + b],
                          w3 = d[3] * w[3 * s + b];
             for (int a = b; a < s; ++a) {
-                double v = Sd[a + b * s];  // the same sums as one row at a time
+                double v = Sd[a + b * s];
                 v -= w[a] * w0;
                 v -= w[s + a] * w1;
                 v -= w[2 * s + a] * w2;
@@ -111,8 +140,9 @@ void BlockLdl::schurUpdate() {
             }
         }
     }
-    for (; k < r; ++k) {
-        const double* w = W + k * s;
+    for (; k < R; ++k) {
+        buildRow(k);
+        const double* w = W + static_cast<size_t>(k) * s;
         for (int b = 0; b < s; ++b) {
             const double wb = dinvRows_[k] * w[b];
             for (int a = b; a < s; ++a) Sd[a + b * s] -= w[a] * wb;
@@ -149,25 +179,67 @@ void BlockLdl::solveCoupling(double* x) const {
     std::copy(x2, x2 + s, x + n1_);
 }
 
+template <int S>
+void BlockLdl::solveCoupling2(double* x, double* y) const {
+    // solveCoupling on two vectors, one pass over W each way.
+    const int s = S > 0 ? S : s_;
+    double localX[S > 0 ? S : 1], localY[S > 0 ? S : 1];
+    double* x2 = S > 0 ? localX : t2_.data();
+    double* y2 = S > 0 ? localY : t2b_.data();
+    std::copy(x + n1_, x + n1_ + s, x2);
+    std::copy(y + n1_, y + n1_ + s, y2);
+    const double* W = W_.data();
+    for (size_t k = 0; k < rows_.size(); ++k) {
+        const double* wk = W + k * s;
+        const double xk = x[rows_[k]], yk = y[rows_[k]];
+        for (int c = 0; c < s; ++c) {
+            x2[c] -= wk[c] * xk;
+            y2[c] -= wk[c] * yk;
+        }
+    }
+    for (int k = 0; k < s; ++k)
+        for (int j = 0; j < k; ++j) {
+            x2[k] -= S_(k, j) * x2[j];
+            y2[k] -= S_(k, j) * y2[j];
+        }
+    for (int k = 0; k < s; ++k) {
+        x2[k] *= D2inv_[k];
+        y2[k] *= D2inv_[k];
+    }
+    for (int k = s - 1; k >= 0; --k)
+        for (int r = k + 1; r < s; ++r) {
+            x2[k] -= S_(r, k) * x2[r];
+            y2[k] -= S_(r, k) * y2[r];
+        }
+    for (size_t k = 0; k < rows_.size(); ++k) {
+        const double* wk = W + k * s;
+        double tx = 0, ty = 0;
+        for (int c = 0; c < s; ++c) {
+            tx += wk[c] * x2[c];
+            ty += wk[c] * y2[c];
+        }
+        x[rows_[k]] -= dinvRows_[k] * tx;
+        y[rows_[k]] -= dinvRows_[k] * ty;
+    }
+    std::copy(x2, x2 + s, x + n1_);
+    std::copy(y2, y2 + s, y + n1_);
+}
+
 int BlockLdl::factor(const std::vector<double>& Kx, const std::vector<int>& sign, double eps, double delta) {
     int replaced = sparse_.factor(Kx.data(), sign.data(), eps, delta);
     if (s_ == 0) return replaced;
 
-    // W ← L₁₁⁻¹ K₁₂, column of L by column (each entry an axpy of a dense row of length s)
-    W_.setZero();
-    for (size_t q = 0; q < idx12_.size(); ++q) W_(row12_[q], col12_[q]) = Kx[idx12_[q]];
-    const std::vector<double>& Dinv = sparse_.inverseDiagonal();
-    for (size_t k = 0; k < rows_.size(); ++k) dinvRows_[k] = Dinv[rows_[k]];
-    // S = K₂₂ − Wᵀ D₁⁻¹ W (lower part; K₂₂ comes as its upper triangle)
+    // S = K₂₂ − Wᵀ D₁⁻¹ W (lower part; K₂₂ comes as its upper triangle), W ← L₁₁⁻¹ K₁₂ on the way
     S_.setZero();
     for (size_t q = 0; q < idx22_.size(); ++q) S_(col22_[q], row22_[q]) = Kx[idx22_[q]];
     const int s = s_;
-    switch (s) {  // fixed-size rows for the shapes that matter (3: triangulation, 11: resection)
-    case 3: forwardRows<3>(), schurUpdate<3>(); break;
-    case 8: forwardRows<8>(), schurUpdate<8>(); break;
-    case 11: forwardRows<11>(), schurUpdate<11>(); break;
-    case 15: forwardRows<15>(), schurUpdate<15>(); break;
-    default: forwardRows<0>(), schurUpdate<0>(); break;
+    kx_ = &Kx;
+    switch (s) {  // fixed-size rows for the shapes that matter (3: triangulation, 11: resection, 15: pose)
+    case 3: rowsAndSchur<3>(); break;
+    case 8: rowsAndSchur<8>(); break;
+    case 11: rowsAndSchur<11>(); break;
+    case 15: rowsAndSchur<15>(); break;
+    default: rowsAndSchur<0>(); break;
     }
 
     // dense LDLᵀ of S in place: strictly lower part holds L₂₂, D₂⁻¹ separately
@@ -205,6 +277,23 @@ void BlockLdl::solve(double* x) const {
     default: solveCoupling<0>(x); break;
     }
     sparse_.backwardSolve(x);
+}
+
+void BlockLdl::solve2(double* x, double* y) const {
+    sparse_.forwardSolve2(x, y);
+    sparse_.diagonalSolve2(x, y);
+    if (s_ == 0) {
+        sparse_.backwardSolve2(x, y);
+        return;
+    }
+    switch (s_) {
+    case 3: solveCoupling2<3>(x, y); break;
+    case 8: solveCoupling2<8>(x, y); break;
+    case 11: solveCoupling2<11>(x, y); break;
+    case 15: solveCoupling2<15>(x, y); break;
+    default: solveCoupling2<0>(x, y); break;
+    }
+    sparse_.backwardSolve2(x, y);
 }
 
 }  // namespace conic

@@ -39,6 +39,11 @@ public:
     /// rhs and sol are of length n + p + m: (x, y, z) stacked. Returns the final residual ∞-norm;
     /// refineSteps < 0 skips the residual (and refinement) altogether and returns 0.
     double solve(const double* rhs, double* sol, int refineSteps);
+    /// solve() on two right-hand sides with one pass over the factor for the first solve (the
+    /// refinement, if any, then runs for each on its own). Each result is exactly what solve() gives;
+    /// returns the first one's residual, the second's in *residual2.
+    double solve2(const double* rhs, double* sol, const double* rhs2, double* sol2, int refineSteps,
+                  double* residual2);
 
     /// Changes the static regularisation δ (written at the next factor()).
     void setStaticReg(double delta);
@@ -54,6 +59,18 @@ public:
 private:
     void writeStaticReg();                                  // δ into the x and y diagonals
     void multiplyTrue(const double* v, double* out) const;  // out ← K v without δ (permuted order)
+    void multiplyTrue2(const double* v, const double* w, double* out, double* outW) const;  // both at once
+    /// After work ← K̃⁻¹b (b, work permuted): the residual check and refinement, then sol ← work
+    /// unpermuted. rhs is b in the original order (for its norm).
+    double refineAndUnpermute(const double* rhs, const double* b, std::vector<double>& work, double* sol,
+                              int refineSteps);
+    // The pieces of the refinement (shared by refineAndUnpermute and solve2).
+    double refineTarget(const double* rhs) const;
+    double finishResidual(const double* b, double* r) const;
+    double correctionStep(const double* b, const std::vector<double>& work, const std::vector<double>& res,
+                          std::vector<double>& corr, std::vector<double>& res2);
+    static bool acceptStep(double newNorm, double& resNorm, double target, std::vector<double>& work,
+                           std::vector<double>& corr, std::vector<double>& res, std::vector<double>& res2);
 
     const SparseMatrix* A_ = nullptr;
     const SparseMatrix* G_ = nullptr;
@@ -72,6 +89,7 @@ private:
     std::vector<double> socW2_;                      // scratch for one SOC block
     BlockLdl ldl_;
     std::vector<double> rhsPerm_, work_, res_, res2_, corr_;  // permuted order
+    std::vector<double> rhsPermB_, workB_, resB_, res2B_, corrB_;  // the second system of solve2
 };
 
 }  // namespace conic

@@ -48,6 +48,27 @@ inline void addMtv(const SparseMatrix& M, const double* v, double* out) {
     }
 }
 
+/// outT += Mᵀ v and out += M x in one pass over M (the same sums, in the same order, as addMtv and
+/// addMv would make).
+inline void addMtvAndMx(const SparseMatrix& M, const double* v, double* outT, const double* x, double* out) {
+    const int* colStart = M.outerIndexPtr();
+    const int* row = M.innerIndexPtr();
+    const double* val = M.valuePtr();
+    for (int j = 0; j < M.outerSize(); ++j) {
+        const double xj = x[j];
+        double acc = 0;
+        if (xj == 0) {
+            for (int k = colStart[j]; k < colStart[j + 1]; ++k) acc += val[k] * v[row[k]];
+        } else {
+            for (int k = colStart[j]; k < colStart[j + 1]; ++k) {
+                acc += val[k] * v[row[k]];
+                out[row[k]] += val[k] * xj;
+            }
+        }
+        outT[j] += acc;
+    }
+}
+
 template <typename Derived>
 double infNorm(const Eigen::MatrixBase<Derived>& v) {  // expression in, no temporary
     return v.size() ? v.template lpNorm<Eigen::Infinity>() : 0.0;
@@ -75,7 +96,7 @@ struct Solver::Impl {
     double tau = 1, kappa = 1;
     Vector rx, ry, rz;
     double rtau = 0;
-    Vector rhs, sol1, sol2;  // stacked (x, y, z)
+    Vector rhs, rhsB, sol1, sol2;  // stacked (x, y, z)
     Vector dx, dy, dz, ds;
     double dtau = 0, dkappa = 0;
     Vector dsCorr, t1, t2, t3;  // length m
@@ -98,7 +119,12 @@ struct Solver::Impl {
     double polishedDualBound();
     /// Solves for the direction given the right-hand sides; fills dx, dy, dz, ds, dtau, dkappa.
     void direction(double dScale, const Vector& dsTarget, double dkappaTarget);
-    void factorAndSolve(bool identity, int refine, Info& info);
+    /// The two halves of direction(): its right-hand side (into out; t1, t2 hold λ \ d_s, W(λ \ d_s)),
+    /// and, once sol2 solves it, the step from sol1 and sol2.
+    void directionRhs(double dScale, const Vector& dsTarget, Vector& out);
+    void directionFinish(double dScale, double dkappaTarget);
+    /// Factors and solves K·sol1 = rhs (and, with both, K·sol2 = rhsB in the same pass).
+    void factorAndSolve(bool identity, int refine, Info& info, bool both = false);
     double mu = 0, refineBelowMu = 0;  // current μ; refine the direction solves only below this
     double stepLength(double alphaMax);
     void finish(Status status);

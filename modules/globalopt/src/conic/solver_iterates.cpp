@@ -17,18 +17,17 @@ void Solver::Impl::initialPoint(Info& info) {
     rhs.setZero();
     rhs.segment(n, p) = bI;
     rhs.segment(n + p, m) = h;
-    factorAndSolve(true, set.refineSteps, info);
+    rhsB.setZero();
+    rhsB.head(n) = -cI;
+    factorAndSolve(true, set.refineSteps, info, true);  // both systems, one pass over the factor
     x = sol1.head(n);
     s = -sol1.segment(n + p, m);
     double a = cones.maxViolation(s.data());
     if (a >= 0)
         cones.shift(s.data(), 1 + a);
 
-    rhs.setZero();
-    rhs.head(n) = -cI;
-    kkt.solve(rhs.data(), sol1.data(), set.refineSteps);
-    y = sol1.segment(n, p);
-    z = sol1.segment(n + p, m);
+    y = sol2.segment(n, p);
+    z = sol2.segment(n + p, m);
     a = cones.maxViolation(z.data());
     if (a >= 0)
         cones.shift(z.data(), 1 + a);
@@ -51,12 +50,10 @@ bool Solver::Impl::warmPoint() {
 
 void Solver::Impl::computeResiduals() {
     rx = cI * tau;
-    addMtv(A, y.data(), rx.data());
-    addMtv(G, z.data(), rx.data());
     ry = -bI * tau;
-    addMv(A, x.data(), ry.data());
     rz = s - h * tau;
-    addMv(G, x.data(), rz.data());
+    addMtvAndMx(A, y.data(), rx.data(), x.data(), ry.data());
+    addMtvAndMx(G, z.data(), rx.data(), x.data(), rz.data());
     rtau = cI.dot(x) + bI.dot(y) + h.dot(z) + kappa;
 }
 
