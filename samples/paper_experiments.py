@@ -242,35 +242,24 @@ def real_resection(ds):
     return out
 
 
+def _table(results, title, methods, paper, column, cell, width):
+    """One table: per experiment, per method, cell(mean, std, paper mean, paper std) of results' column."""
+    print("\n" + title)
+    print("%-24s" % "experiment" + "".join("%-*s" % (width, m) for m in methods))
+    for exp, res in results.items():
+        cells = [cell(*_ms(res[m][column]), *paper[exp][k]) for k, m in enumerate(methods)]
+        print("%-24s" % exp + "".join("%-*s" % (width, c) for c in cells))
+
+
 def print_tables(results):
     methods = ["Bundle"] + [n for n, _ in NORMS]
-    print("\nTable 3: reprojection error, px (RMS per point/camera: mean ± std); paper in brackets")
-    print("%-24s" % "experiment" + "".join("%-27s" % m for m in methods))
-    for exp, res in results.items():
-        cells = []
-        for k, m in enumerate(methods):
-            mu, sd = _ms(res[m][0])
-            pm, ps = PAPER_T3[exp][k]
-            cells.append("%.2f ± %.2f [%.2f ± %.2f]" % (mu, sd, pm, ps))
-        print("%-24s" % exp + "".join("%-27s" % c for c in cells))
-    print("\nTable 4: branch-and-bound iterations (splits), mean ± std; paper in brackets")
-    print("%-24s" % "experiment" + "".join("%-27s" % m for m in methods[1:]))
-    for exp, res in results.items():
-        cells = []
-        for k, m in enumerate(methods[1:]):
-            mu, sd = _ms(res[m][1])
-            pm, ps = PAPER_T4[exp][k]
-            cells.append("%.1f ± %.1f [%.1f ± %.1f]" % (mu, sd, pm, ps))
-        print("%-24s" % exp + "".join("%-27s" % c for c in cells))
-    print("\nTable 5: time per point/camera, ms, mean ± std; paper in brackets, s (MATLAB), and the ratio")
-    print("%-24s" % "experiment" + "".join("%-40s" % m for m in methods))
-    for exp, res in results.items():
-        cells = []
-        for k, m in enumerate(methods):
-            mu, sd = _ms(res[m][2])
-            pm, ps = PAPER_T5[exp][k]
-            cells.append("%.2f ± %.2f [%.1f ± %.1f s] ×%.0f" % (1e3 * mu, 1e3 * sd, pm, ps, pm / mu))
-        print("%-24s" % exp + "".join("%-40s" % c for c in cells))
+    _table(results, "Table 3: reprojection error, px (RMS per point/camera: mean ± std); paper in brackets",
+           methods, PAPER_T3, 0, lambda mu, sd, pm, ps: "%.2f ± %.2f [%.2f ± %.2f]" % (mu, sd, pm, ps), 27)
+    _table(results, "Table 4: branch-and-bound iterations (splits), mean ± std; paper in brackets",
+           methods[1:], PAPER_T4, 1, lambda mu, sd, pm, ps: "%.1f ± %.1f [%.1f ± %.1f]" % (mu, sd, pm, ps), 27)
+    _table(results, "Table 5: time per point/camera, ms, mean ± std; paper in brackets, s (MATLAB), and the ratio",
+           methods, PAPER_T5, 2,
+           lambda mu, sd, pm, ps: "%.2f ± %.2f [%.1f ± %.1f s] ×%.0f" % (1e3 * mu, 1e3 * sd, pm, ps, pm / mu), 40)
 
 
 def _first(ds, n):
