@@ -259,7 +259,7 @@ def print_tables(results):
            methods[1:], PAPER_T4, 1, lambda mu, sd, pm, ps: "%.1f ± %.1f [%.1f ± %.1f]" % (mu, sd, pm, ps), 27)
     _table(results, "Table 5: time per point/camera, ms, mean ± std; paper in brackets, s (MATLAB), and the ratio",
            methods, PAPER_T5, 2,
-           lambda mu, sd, pm, ps: "%.2f ± %.2f [%.1f ± %.1f s] ×%.0f" % (1e3 * mu, 1e3 * sd, pm, ps, pm / mu), 40)
+           lambda mu, sd, pm, ps: "%.2f ± %.2f [%.1f ± %.1f s] ×%.0f" % (1e3 * mu, 1e3 * sd, pm, ps, pm / mu), 43)
 
 
 def _first(ds, n):
