@@ -304,3 +304,47 @@ def test_bow_tie_status_is_truthful(norm):
         assert rep.cost <= ms.cost + _tol(p, rep.cost) + FLOAT * ms.cost
     else:
         assert rep.status in (g.STATUS_NUMERICAL_ERROR, g.STATUS_ITERATION_LIMIT) and rep.message, rep.brief()
+
+
+# Six points, 8 px of noise (samples/paper_experiments.py, Figure 6's setup): a camera centred on the
+# fourth point fits the other five at 191.65 px², which is also the best proper camera found.
+_DEGENERATE_6 = np.array([
+    [9.4732575499458016e-01, 3.6074281787752027e-01, 5.9675936280318975e-01, -1.1599392729052900e+02, 2.0137236384880083e+02],
+    [6.4277420778061600e-01, -4.1221047401382349e-01, 6.2920395544414931e-01, -7.9376061821844985e+01, 5.0462232763550659e+01],
+    [-5.2464511174631245e-01, -8.9557331267638030e-01, 2.2230161216657085e-01, -6.9830398112516917e+01, -2.0738434834731163e+02],
+    [-5.8735299712427125e-01, 2.3238066547703085e-01, 3.6422710123825408e-01, -1.4370221447914975e+02, -8.9817358007250306e+01],
+    [3.2556994701078334e-01, 1.1735513181960044e-01, 8.8114462446729735e-01, -1.8414096268122492e+02, 1.0691557309897308e+02],
+    [8.1537273524920550e-01, 8.9248301559821241e-01, 5.9274224895820438e-01, -1.2670218102339869e+02, 3.3213959044552331e+02]])
+
+
+def test_near_minimal_resection_without_an_optimum_says_so():
+    """Where cameras converging to a degenerate one (centred on a data point) fit the data as well as
+    any proper camera, the cost has no minimiser and the sublevel set is unbounded: the report must
+    not certify, must say why, and what it returns must be a real camera costing what it says. The
+    degenerate fit is found here independently (scipy least squares over cameras centred on X_k)."""
+    from scipy.optimize import least_squares
+
+    X, x = _DEGENERATE_6[:, :3], _DEGENERATE_6[:, 3:]
+    M, rep = g.estimateProjectionGlobal(X, x, g.Params(numThreads=1))
+    assert rep.status == g.STATUS_NUMERICAL_ERROR, rep.brief()
+    assert "not attained" in rep.message and "degenerate" in rep.message, rep.message
+    assert M is not None and O.in_front(M, X)
+    assert O.cost(M, X, x) == pytest.approx(rep.cost, rel=1e-9)
+    best = np.inf
+    for k in range(6):
+        others = [i for i in range(6) if i != k]
+
+        def fun(a, k=k, others=others):
+            A = a.reshape(3, 3)
+            D = np.hstack([A, (-A @ X[k])[:, None]])
+            return O.residuals(D, X[others], x[others]).ravel()
+
+        for a0 in (M[:, :3].ravel(), np.eye(3).ravel() * 500):
+            a = least_squares(fun, a0, method="lm", xtol=1e-15, ftol=1e-15, max_nfev=5000).x
+            A = a.reshape(3, 3)
+            D = np.hstack([A, (-A @ X[k])[:, None]])
+            if O.in_front(D, X[others]):
+                best = min(best, float(np.sum(fun(a) ** 2)))
+    # The infimum (approached by P_t = D + t·P, t → 0, with P sending X_k onto x_k) is at most `best`,
+    # and no worse than what the search returned: nothing was left uncertified that had a minimiser.
+    assert best <= rep.cost * (1 + 1e-6), (best, rep.cost)

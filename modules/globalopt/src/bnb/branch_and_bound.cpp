@@ -309,6 +309,7 @@ void Search::run(const Eigen::VectorXd& x0) {
             return finish(STATUS_NUMERICAL_ERROR, 0.0, "γ-region reported empty around a feasible start");
         return finish(STATUS_INFEASIBLE, kInf, "no point has every residual within maxReprojError");
     }
+    res_.unboundedRegion = gam.status == GammaStatus::UNBOUNDED;
     if (gam.status != GammaStatus::OK)
         return finish(STATUS_NUMERICAL_ERROR, 0.0, gam.message);
 

@@ -53,6 +53,8 @@ struct BnbResult {
     int obbtSolves = 0;  ///< of socpSolves, those of bound tightening
     int rank = 0;  ///< branched dimensions
     double timeSocp = 0, timePolish = 0, timeInit = 0, timeTotal = 0;
+    /// γ-initialisation found no trial box containing the region where every term is ≤ UB.
+    bool unboundedRegion = false;
     std::string message;
 };
 

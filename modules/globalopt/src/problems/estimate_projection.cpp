@@ -123,6 +123,9 @@ ProjectionSolution estimateProjection(const Eigen::MatrixXd& src, const Eigen::M
     double finalPolish = 0;
     const Eigen::VectorXd xbest = runSearch(params, pp.program, pp.xIncumbent, opt, r, &finalPolish);
     copyCounts(r, finalPolish, out);
+    if (r.unboundedRegion)  // measured on 6-point resections at 8–10 px noise (samples/paper_experiments.py)
+        out.message += "; with few points, maps converging to a degenerate one (a data point in its null space, "
+                       "e.g. a camera centred on it) can fit the others as well, and the infimum is then not attained";
     if (std::isfinite(r.cost)) {
         out.H = callerMatrix(f, xbest);
         out.cost = callerCost(f, norm, xbest);
