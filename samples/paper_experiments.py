@@ -16,7 +16,9 @@ the choice is stated in the figure's title: focal length 500 px, points uniform 
 the trials (200 in the paper, --trials). Figure 5's noise is the paper's 0.01 and 0.1 (one coordinate
 of one image perturbed by ± that) in units of 100 px, so 1 px and ± 10 px.
 
-globalopt answers are certified to relTol (1 % unless the figure varies it); the sample counts those
+A triangulation optimum can be a point at infinity (three cameras on one axis, Figure 4: every
+direction projects to one image point in all of them); its 3D point is NaN, its report says so, and it
+is left out of the means and counted. globalopt answers are certified to relTol (1 % unless the figure varies it); the sample counts those
 that are not, with their report's status and message. Near-minimal resections (6 points for 11
 unknowns) at high noise can have no optimum at all: the infimum is approached by cameras converging to
 a degenerate one centred on a data point, and globalopt says so with a NUMERICAL_ERROR ("the γ-region
@@ -310,31 +312,40 @@ def _triangulation_compare(exp, Ps, X, obs, rel_tol=0.01):
     out = {}
     Xb = np.stack([bundle_point(Ps, [o[:, j] for o in obs]) for j in range(T)], axis=1)
     out["Bundle"] = Xb
-    times = {}
+    reports = {}
     for name, norm in NORMS:
         Xg, rep = g.triangulatePoints(obs, Ps, params(norm, rel_tol))
         tally(exp, name, rep.itemStatus, rep.itemMessage)
         out[name] = Xg
-        times[name] = rep.itemTime
+        reports[name] = rep
     metrics = {}
     for m, Xm in out.items():
+        # NaN where globalopt's optimum is a point at infinity (its report says so): left out of the
+        # means, counted by the caller.
         res = [np.stack([project(P, Xm[:, j:j + 1])[:, 0] - o[:, j] for P, o in zip(Ps, obs)], axis=1) for j in range(T)]
         metrics[m] = (np.array([rms(r) for r in res]), np.linalg.norm(Xm - X, axis=0),
                       np.array([float(np.sum(r ** 2)) for r in res]))
-    return metrics, times
+    return metrics, reports
+
+
+def _at_infinity(met):
+    return {m: int(np.sum(~np.isfinite(v[0]))) for m, v in met.items() if np.any(~np.isfinite(v[0]))}
 
 
 def fig4(rng, trials, out_dir):
     Ps = [look_at(np.array([0.0, 0.0, -d])) for d in (5.0, 6.0, 7.0)]
     sigmas = [0.5, 1.0, 2.0, 4.0, 8.0]
-    rep_err, err3d, better = {}, {}, []
+    rep_err, err3d, better, infinite = {}, {}, [], {}
     for s in sigmas:
         X, obs = _triangulation_trials(rng, Ps, s, trials)
-        met, _ = _triangulation_compare("Figure 4", Ps, X, obs)
+        met, reps = _triangulation_compare("Figure 4", Ps, X, obs)
         for m, (r, e, _) in met.items():
-            rep_err.setdefault(m, []).append(np.mean(r))
-            err3d.setdefault(m, []).append(np.median(e))
-        better.append(100.0 * np.mean(met["L2_L2"][2] < met["Bundle"][2] * (1 - 1e-6)))
+            rep_err.setdefault(m, []).append(np.nanmean(r))
+            err3d.setdefault(m, []).append(np.nanmedian(e))
+        for m, n in _at_infinity(met).items():
+            infinite[m] = infinite.get(m, 0) + n
+        # The certified cost from the report (an optimum at infinity has one too: its direction's).
+        better.append(100.0 * np.mean(reps["L2_L2"].itemCost < met["Bundle"][2] * (1 - 1e-6)))
     names = ["Bundle"] + [n for n, _ in NORMS]
     chart.save(out_dir / "fig4_forward_motion.png", [
         chart.panel("Fig. 4a: 3 cameras on a line (5, 6, 7)", "noise sigma (px)", "RMS reprojection (px)",
@@ -343,8 +354,8 @@ def fig4(rng, trials, out_dir):
                     [(m, sigmas, err3d[m]) for m in names], logy=True),
         chart.panel("Fig. 4c: L2_L2 below Bundle", "noise sigma (px)", "% of trials", [("L2_L2 < Bundle", sigmas, better)]),
     ])
-    print("Figure 4 (forward motion): sigma %s; %% of trials where certified L2_L2 < Bundle: %s"
-          % (sigmas, ["%.1f" % b for b in better]))
+    print("Figure 4 (forward motion): sigma %s; %% of trials where certified L2_L2 < Bundle: %s; optima at "
+          "infinity (left out of the means): %s" % (sigmas, ["%.1f" % b for b in better], infinite or "none"))
 
 
 def fig5(rng, trials, out_dir):
@@ -355,8 +366,8 @@ def fig5(rng, trials, out_dir):
         X, obs = _triangulation_trials(rng, Ps, 1.0, trials, outlier=10.0)
         met, _ = _triangulation_compare("Figure 5", Ps, X, obs)
         for m, (r, e, _) in met.items():
-            rep_err.setdefault(m, []).append(np.mean(r))
-            err3d.setdefault(m, []).append(np.mean(e))
+            rep_err.setdefault(m, []).append(np.nanmean(r))
+            err3d.setdefault(m, []).append(np.nanmean(e))
     names = ["Bundle"] + [n for n, _ in NORMS]
     chart.save(out_dir / "fig5_outlier.png", [
         chart.panel("Fig. 5a: one outlier (+-10 px), sigma 1 px", "cameras (10 deg apart, r = 2)", "RMS reprojection (px)",

@@ -501,3 +501,36 @@ def test_circle_with_one_outlier(norm, scale):
         assert rep.itemLowerBound[0] <= ms.cost * (1 + FLOAT) + 1e-12
         # The estimate is near the true point (the outlier is small against the geometry).
         assert np.linalg.norm(X3[:, 0] - Xt[:, 0]) < 0.05 * scale ** 0.5 + 0.02
+
+
+def test_forward_motion_optimum_at_infinity_is_reported():
+    """Three cameras on one axis (samples/paper_experiments.py, Figure 4, σ = 4 px): every direction
+    v = (a, b, 1, 0) projects to the same point (f·a, f·b) in all three, so the best direction costs
+    Σ‖x_k − mean‖², and here no finite point does better. The point is NaN (no Euclidean point), the
+    report says why and certifies that cost; a local search over finite points started from many
+    places (scipy least squares) never gets below the certified bound."""
+    from scipy.optimize import least_squares
+
+    Ps = [np.array([[500.0, 0, 0, 0], [0, 500.0, 0, 0], [0, 0, 1, d]]) for d in (5.0, 6.0, 7.0)]
+    x = np.array([[-18.79219773031521, -7.928213769509683], [-26.75790328395974, -7.781204485055923],
+                  [-22.952662054618504, -0.19089580570808717]])
+    X, rep = g.triangulatePoints([xk.reshape(2, 1) for xk in x], Ps, g.Params(numThreads=1))
+    assert rep.itemStatus[0] == g.STATUS_OPTIMAL, rep.itemMessage[0]
+    assert np.all(np.isnan(X[:, 0])) and "infinity" in rep.itemMessage[0]
+    direction_cost = float(np.sum((x - x.mean(axis=0)) ** 2))
+    assert rep.itemCost[0] == pytest.approx(direction_cost, rel=1e-6)
+
+    def res(p):
+        Xh = np.r_[p, 1.0]
+        out = []
+        for P, xk in zip(Ps, x):
+            q = P @ Xh
+            out.extend(q[:2] / q[2] - xk)
+        return np.array(out)
+
+    rng = np.random.default_rng(4)
+    for _ in range(30):
+        p0 = np.r_[rng.uniform(-1, 1, 2), rng.uniform(-3, 50)]
+        p = least_squares(res, p0, method="lm", max_nfev=2000).x
+        if all((P @ np.r_[p, 1.0])[2] > 0 for P in Ps):
+            assert float(np.sum(res(p) ** 2)) >= rep.itemLowerBound[0] * (1 - 1e-9)

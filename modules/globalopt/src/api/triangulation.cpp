@@ -233,12 +233,15 @@ void triangulatePoints(const std::vector<Mat>& points2d, const std::vector<Mat>&
 
     Mat out(3, b.M, CV_64F, Scalar(std::numeric_limits<double>::quiet_NaN()));
     for (int j = 0; j < b.M; ++j) {
-        const PointSolution& s = sol[j];
+        PointSolution& s = sol[j];
         if (!finished[j] || !std::isfinite(s.cost) || s.status == STATUS_INVALID_INPUT ||
             s.status == STATUS_INFEASIBLE)
             continue;
-        if (!(std::abs(s.X[3]) > 1e-12 * s.X.norm()))
-            continue;  // at infinity: no Euclidean point
+        if (!(std::abs(s.X[3]) > 1e-12 * s.X.norm())) {  // at infinity: no Euclidean point
+            s.message += std::string(s.message.empty() ? "" : "; ") +
+                         "the optimum is a point at infinity (X4 = 0, a direction): points3d holds NaN";
+            continue;
+        }
         for (int r = 0; r < 3; ++r)
             out.at<double>(r, j) = s.X[3] == 1.0 ? s.X[r] : s.X[r] / s.X[3];
     }

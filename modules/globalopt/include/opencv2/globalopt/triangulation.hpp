@@ -41,7 +41,8 @@ CV_EXPORTS_W void triangulatePoints(InputArray projMatr1, InputArray projMatr2, 
        where the point is not seen in that view (cv::sfm::triangulatePoints' layout).
 @param projectionMatrices one 3×4 matrix per view, same count as points2d.
 @param points3d 3×M CV_64F output: the Euclidean points. A point without a result (fewer than two
-       observations, invalid, or at infinity) is NaN.
+       observations, invalid) is NaN, and so is an optimum at infinity (a direction, X₄ = 0: its
+       itemMessage says so; forward motion with noise can have one).
 @param params norm, tolerances, limits, numThreads (points are solved in parallel).
 @param report totals (status: OPTIMAL only if every point is; cost and lowerBound are sums) and, in
        the item* arrays, one entry per point.
