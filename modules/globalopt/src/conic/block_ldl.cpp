@@ -86,11 +86,21 @@ void BlockLdl::analyse(int n, const std::vector<int>& colStart, const std::vecto
         }
     }
     W_.setZero(rows_.size(), s_);
+    K12_.setZero(rows_.size(), s_);
     dinvRows_.assign(rows_.size(), 0.0);
     S_.setZero(s_, s_);
     D2inv_.setZero(s_);
     t2_.assign(s_, 0.0);
     t2b_.assign(s_, 0.0);
+}
+
+void BlockLdl::setCoupling(const std::vector<double>& Kx) {
+    // Nearly every stored row of K₁₂ is full in the arrow shapes (a term's rows touch all the shared
+    // unknowns), so the dense rows cost no more than the sparse entries, and W's rows start as a copy.
+    const int R = static_cast<int>(rows_.size());
+    K12_.setZero();
+    for (int r = 0; r < R; ++r)
+        for (int q = k12Start_[r]; q < k12Start_[r + 1]; ++q) K12_(r, k12Col_[q]) = Kx[k12Idx_[q]];
 }
 
 int BlockLdl::nonzerosL() const {
@@ -110,11 +120,11 @@ void BlockLdl::rowsAndSchur() {
     double* W = W_.data();
     double* Sd = S_.data();
     const int R = static_cast<int>(rows_.size());
-    const double* Kx = kx_->data();
+    const double* K12 = K12_.data();
     auto buildRow = [&](int r) {
         double* wr = W + static_cast<size_t>(r) * s;
-        for (int c = 0; c < s; ++c) wr[c] = 0;
-        for (int q = k12Start_[r]; q < k12Start_[r + 1]; ++q) wr[k12Col_[q]] = Kx[k12Idx_[q]];
+        const double* kr = K12 + static_cast<size_t>(r) * s;
+        for (int c = 0; c < s; ++c) wr[c] = kr[c];
         for (int q = pullStart_[r]; q < pullStart_[r + 1]; ++q) {
             const double* wk = W + static_cast<size_t>(pullRow_[q]) * s;
             const double lq = Lx[pullIdx_[q]];
@@ -233,7 +243,6 @@ int BlockLdl::factor(const std::vector<double>& Kx, const std::vector<int>& sign
     S_.setZero();
     for (size_t q = 0; q < idx22_.size(); ++q) S_(col22_[q], row22_[q]) = Kx[idx22_[q]];
     const int s = s_;
-    kx_ = &Kx;
     switch (s) {  // fixed-size rows for the shapes that matter (3: triangulation, 11: resection, 15: pose)
     case 3: rowsAndSchur<3>(); break;
     case 8: rowsAndSchur<8>(); break;

@@ -28,7 +28,11 @@ public:
     /// Pattern of the upper triangle of the whole (permuted) matrix in CSC, and the size s of the
     /// trailing dense block.
     void analyse(int n, const std::vector<int>& colStart, const std::vector<int>& rowIndex, int trailing);
-    /// Kx: values in the pattern's storage order; sign[k] = expected sign of pivot k.
+    /// Takes the values of K₁₂ from Kx (the pattern's storage order) into a dense copy, which
+    /// factor() uses instead of Kx's: call it whenever they change (K₁₂ holds data, not scaling).
+    void setCoupling(const std::vector<double>& Kx);
+    /// Kx: values in the pattern's storage order (K₁₂'s are those of the last setCoupling());
+    /// sign[k] = expected sign of pivot k.
     int factor(const std::vector<double>& Kx, const std::vector<int>& sign, double eps, double delta);
     void solve(double* x) const;
     /// x ← K⁻¹x and y ← K⁻¹y in one pass over the factor (each exactly as solve() would do it).
@@ -61,11 +65,11 @@ private:
     std::vector<int> k12Start_, k12Col_, k12Idx_;     // K₁₂ entries grouped by stored row: column, Kx index
     using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
     RowMatrix W_;                                 // the stored rows of W, |rows_|×s
+    RowMatrix K12_;                               // K₁₂ at the stored rows, dense (zeros included)
     std::vector<double> dinvRows_;                // D₁⁻¹ at the stored rows
     Eigen::MatrixXd S_;                           // Schur complement (lower part), then its unit-lower factor
     Eigen::VectorXd D2inv_;
     mutable std::vector<double> t2_, t2b_;
-    const std::vector<double>* kx_ = nullptr;     // the values being factored (during factor())              // x₂ in solve() when s is not a compile-time size
 };
 
 }  // namespace conic

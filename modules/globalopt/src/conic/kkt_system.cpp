@@ -422,6 +422,7 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
 void KktSystem::refreshData() {
     for (int k = 0; k < A_->nonZeros(); ++k) Kx_[posA_[k]] = A_->valuePtr()[k];
     for (int k = 0; k < G_->nonZeros(); ++k) Kx_[posG_[k]] = G_->valuePtr()[k];
+    ldl_.setCoupling(Kx_);  // K₁₂ (the shared x-columns against the rest) holds only A and G entries
 }
 
 void KktSystem::setStaticReg(double delta) { delta_ = delta; }
