@@ -271,6 +271,31 @@ int BlockLdl::factor(const std::vector<double>& Kx, const std::vector<int>& sign
     return replaced;
 }
 
+void BlockLdl::saveFactor() {
+    // factor() overwrites all of W, D₁⁻¹ at its rows, S and D₂⁻¹: the exchanged storage needs no
+    // clearing.
+    sparse_.saveFactor();
+    if (savedW_.rows() != W_.rows() || savedW_.cols() != W_.cols() || savedS_.rows() != S_.rows()) {
+        savedW_ = W_;
+        savedDinvRows_ = dinvRows_;
+        savedS_ = S_;
+        savedD2inv_ = D2inv_;
+        return;
+    }
+    W_.swap(savedW_);
+    dinvRows_.swap(savedDinvRows_);
+    S_.swap(savedS_);
+    D2inv_.swap(savedD2inv_);
+}
+
+void BlockLdl::restoreFactor() {
+    sparse_.restoreFactor();
+    W_.swap(savedW_);
+    dinvRows_.swap(savedDinvRows_);
+    S_.swap(savedS_);
+    D2inv_.swap(savedD2inv_);
+}
+
 void BlockLdl::solve(double* x) const {
     if (s_ == 0) {
         sparse_.solve(x);

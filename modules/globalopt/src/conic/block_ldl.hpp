@@ -34,6 +34,9 @@ public:
     /// Kx: values in the pattern's storage order (K₁₂'s are those of the last setCoupling());
     /// sign[k] = expected sign of pivot k.
     int factor(const std::vector<double>& Kx, const std::vector<int>& sign, double eps, double delta);
+    /// Sets the current factor aside / brings it back (SparseLdl::saveFactor, with the dense part).
+    void saveFactor();
+    void restoreFactor();
     void solve(double* x) const;
     /// x ← K⁻¹x and y ← K⁻¹y in one pass over the factor (each exactly as solve() would do it).
     void solve2(double* x, double* y) const;
@@ -69,6 +72,10 @@ private:
     std::vector<double> dinvRows_;                // D₁⁻¹ at the stored rows
     Eigen::MatrixXd S_;                           // Schur complement (lower part), then its unit-lower factor
     Eigen::VectorXd D2inv_;
+    RowMatrix savedW_;                            // the dense part of the factor set aside by saveFactor()
+    std::vector<double> savedDinvRows_;
+    Eigen::MatrixXd savedS_;
+    Eigen::VectorXd savedD2inv_;
     mutable std::vector<double> t2_, t2b_;
 };
 

@@ -433,7 +433,7 @@ void KktSystem::writeStaticReg() {
     factoredDelta_ = delta_;
 }
 
-bool KktSystem::factor(const ConeSet& cones, double regEps, double regDelta) {
+void KktSystem::writeScaling(const ConeSet& cones) {
     writeStaticReg();
     for (int i = 0; i < cones.nonneg(); ++i) Kx_[posOrth_[i]] = -cones.orthantW2(i) - delta_;
     for (int k = 0; k < cones.numSoc(); ++k) {
@@ -443,12 +443,9 @@ bool KktSystem::factor(const ConeSet& cones, double regEps, double regDelta) {
         for (int a = 0; a < d; ++a)
             for (int b = a; b < d; ++b, ++q) Kx_[posSoc_[k][q]] = -socW2_[q] - (a == b ? delta_ : 0.0);
     }
-    ldl_.factor(Kx_, sign_, regEps, regDelta);
-    ++numFactor_;
-    return true;
 }
 
-bool KktSystem::factorIdentity(double regEps, double regDelta) {
+void KktSystem::writeIdentity() {
     writeStaticReg();
     for (int i = 0; i < cones_->nonneg(); ++i) Kx_[posOrth_[i]] = -1 - delta_;
     for (int k = 0; k < cones_->numSoc(); ++k) {
@@ -457,9 +454,37 @@ bool KktSystem::factorIdentity(double regEps, double regDelta) {
         for (int a = 0; a < d; ++a)
             for (int b = a; b < d; ++b, ++q) Kx_[posSoc_[k][q]] = (a == b ? -1 - delta_ : 0.0);
     }
+}
+
+bool KktSystem::factor(const ConeSet& cones, double regEps, double regDelta) {
+    writeScaling(cones);
     ldl_.factor(Kx_, sign_, regEps, regDelta);
     ++numFactor_;
     return true;
+}
+
+bool KktSystem::factorIdentity(double regEps, double regDelta) {
+    writeIdentity();
+    ldl_.factor(Kx_, sign_, regEps, regDelta);
+    ++numFactor_;
+    return true;
+}
+
+void KktSystem::saveFactor() {
+    ldl_.saveFactor();
+    savedDelta_ = factoredDelta_;
+}
+
+void KktSystem::restoreFactor(const ConeSet& cones) {
+    delta_ = savedDelta_;
+    writeScaling(cones);  // the refinement's products read K̃ with this δ
+    ldl_.restoreFactor();
+}
+
+void KktSystem::restoreFactorIdentity() {
+    delta_ = savedDelta_;
+    writeIdentity();
+    ldl_.restoreFactor();
 }
 
 void KktSystem::multiplyTrue(const double* v, double* out) const {

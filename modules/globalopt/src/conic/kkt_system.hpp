@@ -35,6 +35,14 @@ public:
     /// Same with W = I (for the initial point).
     bool factorIdentity(double regEps, double regDelta);
 
+    /// Sets the current factor aside (with its δ); the next factor() or factorIdentity() computes
+    /// a new one. restoreFactor(cones or identity) brings it back, writing K̃'s values for its δ again
+    /// (the scaling must be the one it was factored with): afterwards everything is as right after
+    /// that factorisation, without redoing it.
+    void saveFactor();
+    void restoreFactor(const ConeSet& cones);
+    void restoreFactorIdentity();
+
     /// Solves K (x; y; z) = (rx; ry; rz) with iterative refinement against K without δ.
     /// rhs and sol are of length n + p + m: (x, y, z) stacked. Returns the final residual ∞-norm;
     /// refineSteps < 0 skips the residual (and refinement) altogether and returns 0.
@@ -58,6 +66,8 @@ public:
 
 private:
     void writeStaticReg();                                  // δ into the x and y diagonals
+    void writeScaling(const ConeSet& cones);                // K̃'s values at that scaling (and δ)
+    void writeIdentity();                                   // K̃'s values with W = I
     void multiplyTrue(const double* v, double* out) const;  // out ← K v without δ (permuted order)
     void multiplyTrue2(const double* v, const double* w, double* out, double* outW) const;  // both at once
     /// After work ← K̃⁻¹b (b, work permuted): the residual check and refinement, then sol ← work
@@ -77,6 +87,7 @@ private:
     const ConeSet* cones_ = nullptr;
     int n_ = 0, p_ = 0, m_ = 0, dim_ = 0;
     double delta_ = 0, factoredDelta_ = 0;  // δ to use, δ in the current factor
+    double savedDelta_ = 0;                 // δ of the factor set aside by saveFactor()
     long numFactor_ = 0, numSolve_ = 0;
 
     std::vector<int> perm_;      // perm_[old] = new

@@ -135,6 +135,25 @@ int SparseLdl::factor(const double* Kx, const int* sign, double eps, double delt
     return replaced;
 }
 
+void SparseLdl::saveFactor() {
+    // factor() overwrites every value of L and D, whatever the storage held before.
+    if (savedLx_.size() != Lx_.size() || savedD_.size() != D_.size()) {
+        savedLx_ = Lx_;
+        savedD_ = D_;
+        savedDinv_ = Dinv_;
+        return;
+    }
+    Lx_.swap(savedLx_);
+    D_.swap(savedD_);
+    Dinv_.swap(savedDinv_);
+}
+
+void SparseLdl::restoreFactor() {
+    Lx_.swap(savedLx_);
+    D_.swap(savedD_);
+    Dinv_.swap(savedDinv_);
+}
+
 void SparseLdl::forwardSolve(double* x) const {
     for (int i = 0; i < n_; ++i) {
         const double xi = x[i];

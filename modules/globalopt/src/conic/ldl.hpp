@@ -25,6 +25,11 @@ public:
     /// of pivot k. Returns the number of pivots replaced by dynamic regularisation.
     int factor(const double* Kx, const int* sign, double eps, double delta);
 
+    /// Sets the current factor aside (the next factor() computes a new one) / brings it back in
+    /// place of the current one. Exchanges storage, copies nothing once the spare is allocated.
+    void saveFactor();
+    void restoreFactor();
+
     /// x ← K⁻¹ x (in place), with the factor of the last factor().
     void solve(double* x) const;
     /// The three stages of solve(): x ← L⁻¹x, x ← D⁻¹x, x ← L⁻ᵀx.
@@ -53,6 +58,7 @@ private:
     std::vector<int> Kp_, Ki_;        // pattern of the input
     std::vector<int> etree_, Lnz_, Lp_, Li_;
     std::vector<double> Lx_, D_, Dinv_;
+    std::vector<double> savedLx_, savedD_, savedDinv_;  // the factor set aside by saveFactor()
     // workspaces of factor()
     std::vector<int> iwork_, next_, yIdx_, elimBuffer_;
     std::vector<char> yMarker_;

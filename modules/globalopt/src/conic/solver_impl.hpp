@@ -97,6 +97,7 @@ struct Solver::Impl {
     Vector rx, ry, rz;
     double rtau = 0;
     Vector rhs, rhsB, sol1, sol2;  // stacked (x, y, z)
+    Vector bestSol1, bestSol2;     // factorAndSolve: the solutions of the best δ while a larger one is tried
     Vector dx, dy, dz, ds;
     double dtau = 0, dkappa = 0;
     Vector dsCorr, t1, t2, t3;  // length m

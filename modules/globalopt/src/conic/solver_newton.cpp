@@ -39,12 +39,30 @@ void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info, bool bo
             std::printf("     factor with reg %.1e: residual %.2e\n", reg, res);
         if (res <= 1e-7 * (1 + rhsNorm))
             return;
+        if (attempt == 3 && res < bestRes)
+            return;  // the last attempt, and the best: keep it
         if (res < bestRes) {
+            // Kept aside while a larger δ is tried (the factor, its δ and the solutions): going back
+            // to it then needs neither the factorisation nor the solves again, which would repeat
+            // exactly the same operations.
             bestRes = res;
             bestReg = reg;
-        } else if (reg != bestReg) {  // worse than a smaller δ: go back to the best one
+            kkt.saveFactor();
+            bestSol1 = sol1;
+            if (both)
+                bestSol2 = sol2;
+        } else if (reg != bestReg && !std::isfinite(bestRes)) {  // nothing better kept: as it was
             factorWith(bestReg);
             solveWith();
+            return;
+        } else if (reg != bestReg) {  // worse than a smaller δ: go back to the best one
+            if (identity)
+                kkt.restoreFactorIdentity();
+            else
+                kkt.restoreFactor(cones);
+            sol1.swap(bestSol1);
+            if (both)
+                sol2.swap(bestSol2);
             return;
         }
         if (attempt == 3)
