@@ -11,7 +11,9 @@
 #include "rotated_cone.hpp"
 #include "solver.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <limits>
 
 namespace cv {
@@ -48,25 +50,74 @@ inline void addMtv(const SparseMatrix& M, const double* v, double* out) {
     }
 }
 
+/// outT[c] += Σ M(:, c)·v over the N columns c of cols, each sum one chain in the column's order
+/// (as a column-by-column loop makes it), the N chains in step while they all go on.
+template <int N>
+inline void addColumnSums(const SparseMatrix& M, const int* cols, const double* v, double* outT) {
+    const int* colStart = M.outerIndexPtr();
+    const int* row[N];
+    const double* val[N];
+    int len[N];
+    double acc[N];
+    int common = std::numeric_limits<int>::max();
+    for (int u = 0; u < N; ++u) {
+        row[u] = M.innerIndexPtr() + colStart[cols[u]];
+        val[u] = M.valuePtr() + colStart[cols[u]];
+        len[u] = colStart[cols[u] + 1] - colStart[cols[u]];
+        common = std::min(common, len[u]);
+        acc[u] = 0;
+    }
+    for (int k = 0; k < common; ++k)
+        for (int u = 0; u < N; ++u) acc[u] = std::fma(val[u][k], v[row[u][k]], acc[u]);
+    for (int u = 0; u < N; ++u) {
+        for (int k = common; k < len[u]; ++k) acc[u] = std::fma(val[u][k], v[row[u][k]], acc[u]);
+        outT[cols[u]] += acc[u];
+    }
+}
+
 /// outT += Mᵀ v and out += M x in one pass over M (the same sums, in the same order, as addMtv and
-/// addMv would make).
+/// addMv would make). A long column's sum (a shared unknown's: an entry per term) is one chain of
+/// dependent additions, which would run at the adder's latency; so the long columns get their
+/// scatter into out in the column order, as the others, and their sums afterwards four columns at
+/// a time, each its own chain in its own order (the same numbers; the chains overlap). v must not
+/// alias out.
 inline void addMtvAndMx(const SparseMatrix& M, const double* v, double* outT, const double* x, double* out) {
+    constexpr int kLong = 64;
     const int* colStart = M.outerIndexPtr();
     const int* row = M.innerIndexPtr();
     const double* val = M.valuePtr();
+    int pending[4], numPending = 0;
+    auto sums = [&]() {
+        switch (numPending) {
+        case 4: addColumnSums<4>(M, pending, v, outT); break;
+        case 3: addColumnSums<3>(M, pending, v, outT); break;
+        case 2: addColumnSums<2>(M, pending, v, outT); break;
+        case 1: addColumnSums<1>(M, pending, v, outT); break;
+        default: break;
+        }
+        numPending = 0;
+    };
     for (int j = 0; j < M.outerSize(); ++j) {
         const double xj = x[j];
+        if (colStart[j + 1] - colStart[j] > kLong) {
+            if (xj != 0)
+                for (int k = colStart[j]; k < colStart[j + 1]; ++k) out[row[k]] = std::fma(val[k], xj, out[row[k]]);
+            pending[numPending++] = j;
+            if (numPending == 4) sums();
+            continue;
+        }
         double acc = 0;
         if (xj == 0) {
-            for (int k = colStart[j]; k < colStart[j + 1]; ++k) acc += val[k] * v[row[k]];
+            for (int k = colStart[j]; k < colStart[j + 1]; ++k) acc = std::fma(val[k], v[row[k]], acc);
         } else {
             for (int k = colStart[j]; k < colStart[j + 1]; ++k) {
-                acc += val[k] * v[row[k]];
-                out[row[k]] += val[k] * xj;
+                acc = std::fma(val[k], v[row[k]], acc);
+                out[row[k]] = std::fma(val[k], xj, out[row[k]]);
             }
         }
         outT[j] += acc;
     }
+    sums();
 }
 
 template <typename Derived>
