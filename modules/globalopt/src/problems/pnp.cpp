@@ -198,9 +198,10 @@ AffineExpr residualRow(const Data& D, int j, int k, int tVar, int yVar, double g
 //   the skew part α[d]ₓ: ‖vee(M − Mᵀ)‖ = 2(s − sin s) ≤ 2(θ − sin θ).
 // Sharing M is what makes this tight at many points: independent per-point remainders ‖δ_j‖ ≤ r_j·h(θ)
 // (DESIGN §6's relaxation, with a Y_j per point) let every point absorb its own noise. Measured against
-// it (same instances, 6 trials each): nodes 100 points 4138 → 3452, 20 points 5278 → 3564, hard set
-// 5 points 20934 → 6558, 6 points 11592 → 5106 (the M constraints beyond ‖M‖_F cost little and save
-// 3–5 %; a per-point ‖M X_j‖ ≤ r_j·h(θ) on top saved nothing and cost time). Per point:
+// it (6cb12b6, bench/pnp.py's first 6 instances of each set): nodes 100 points 5094 → 3372, 20 points
+// 5278 → 3488, hard set 5 points 32706 → 6528, 6 points 20100 → 5080; IPM iterations 1.7–4.8× fewer
+// (the M constraints beyond ‖M‖_F cost little and save 2–5 %; a per-point ‖M X_j‖ ≤ r_j·h(θ) on top
+// saved nothing and cost time). Per point:
 //   ‖Y_j‖ ≤ r_j, â_jᵀY_j ≥ r_j cos θ (the cap hull, coarse boxes only: ∠(R·X_j, R0·X_j) ≤ θ,
 //   Hartley–Kahl), the cut ‖e_j‖ ≤ √τ·g_j (coarse boxes only), g_j = Y_j₃ + t₃,
 //   and the secant bound ρ_j·((U + L)g_j − UL) ≥ ‖e_j‖², g_j ∈ [L, U] = [max(Tlo + zlo_j, 0), Thi + zhi_j]
