@@ -197,26 +197,21 @@ def _ms(values):
 
 def real_triangulation(ds):
     """Per method: per-point RMS (px), B&B iterations and seconds per point."""
+    def point_rms(X):  # √(mean over the views that see it of ‖r‖²), per point
+        return np.sqrt(np.nanmean(datasets.reprojection_errors(ds.Ps, ds.points2d, X) ** 2, axis=0))
+
     seen = [np.isfinite(x[0]) for x in ds.points2d]
-    out = {}
-    t_b, e_b = [], []
+    Xb, t_b = np.empty((3, ds.n_points)), []
     for j in range(ds.n_points):
         views = [k for k in range(ds.n_views) if seen[k][j]]
-        Ps = [ds.Ps[k] for k in views]
-        xs = [ds.points2d[k][:, j] for k in views]
         t0 = time.perf_counter()
-        X = bundle_point(Ps, xs)
+        Xb[:, j] = bundle_point([ds.Ps[k] for k in views], [ds.points2d[k][:, j] for k in views])
         t_b.append(time.perf_counter() - t0)
-        e_b.append(rms(np.stack([project(P, X[:, None])[:, 0] - x for P, x in zip(Ps, xs)], axis=1)))
-    out["Bundle"] = (e_b, None, t_b)
+    out = {"Bundle": (point_rms(Xb), None, t_b)}
     for name, norm in NORMS:
         X, rep = g.triangulatePoints(ds.points2d, ds.Ps, params(norm))
         tally("%s triangulation" % ds.name, name, rep.itemStatus, rep.itemMessage)
-        err = []
-        for j in range(ds.n_points):
-            res = [project(ds.Ps[k], X[:, j:j + 1])[:, 0] - ds.points2d[k][:, j] for k in range(ds.n_views) if seen[k][j]]
-            err.append(rms(np.stack(res, axis=1)))
-        out[name] = (err, rep.itemIterations, rep.itemTime)
+        out[name] = (point_rms(X), rep.itemIterations, rep.itemTime)
     return out
 
 

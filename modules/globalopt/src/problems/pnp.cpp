@@ -158,7 +158,8 @@ private:
     const double gamma_;  ///< residual unit (px)
     PoseSolution& out_;
     Eigen::Vector3d tlo_, thi_;  ///< root box of t (t₃ from the depth solves, t₁₂ from the cut)
-    std::unique_ptr<conic::Solver> solverAll_, solverSub_, solverFine_;
+    /// One per node-problem pattern: coarse boxes on the subset, on every point (N ≤ kSubset), fine boxes.
+    std::unique_ptr<conic::Solver> solverSub_, solverCoarse_, solverFine_;
     std::vector<int> all_, subset_;  ///< point indices: every point, and a spread-out subset
     int polishes_ = 0;
     Clock::time_point start_ = Clock::now();
@@ -284,6 +285,13 @@ conic::Problem PoseSearch::nodeProblem(const Node& node, const std::vector<int>&
     }
     B.addSoc(skewPart);
 
+    // t + Y_j = (t + R0X_j) + (−R0[X_j]ₓ)d + N X_j: coefficients P over (t, d, N) per point, and which
+    // of them can be nonzero (Pm: the same for every point and node, so that the pattern is).
+    Eigen::Matrix<double, 3, kVars> Pm = Eigen::Matrix<double, 3, kVars>::Zero();
+    Pm.block<3, 3>(0, kT).setIdentity();
+    Pm.block<3, 3>(0, kD).setOnes();
+    for (int k = 0; k < 3; ++k)
+        Pm.block<1, 3>(k, kN + 3 * k).setOnes();
     for (int j : points) {
         const double r = D_.r[j];
         const Eigen::Vector3d X = D_.X.col(j), RX = R0 * X;
@@ -298,17 +306,11 @@ conic::Problem PoseSearch::nodeProblem(const Node& node, const std::vector<int>&
         if (!(U > L))
             U = L + 1e-12 * (1 + std::abs(L));
         const int rho = B.addVariable(0.0, ta * (1 + 1e-12) + 1e-14, 1.0);
-        // t + Y_j = (t + R0X_j) + (−R0[X_j]ₓ)d + N X_j: coefficients P over (t, d, N) and which of them
-        // can be nonzero (Pm: the same at every node, so that the pattern is).
-        Eigen::Matrix<double, 3, kVars> P = Eigen::Matrix<double, 3, kVars>::Zero(), Pm = P;
+        Eigen::Matrix<double, 3, kVars> P = Eigen::Matrix<double, 3, kVars>::Zero();
         P.block<3, 3>(0, kT).setIdentity();
         P.block<3, 3>(0, kD) = -R0 * skew(X);
-        Pm.block<3, 6>(0, kT).setOnes();
-        Pm.block<3, 3>(0, kT) = Eigen::Matrix3d::Identity();
-        for (int k = 0; k < 3; ++k) {
+        for (int k = 0; k < 3; ++k)
             P.block<1, 3>(k, kN + 3 * k) = X.transpose();
-            Pm.block<1, 3>(k, kN + 3 * k).setOnes();
-        }
         // The row Σ_i a_i·(t + Y_j)_i + c0, without t if !withT; `varies`: a changes between nodes
         // (otherwise it is fixed for the search, and its zeros are structural).
         auto row = [&](const Eigen::RowVector3d& a, double c0, bool withT, bool varies) {
@@ -394,7 +396,7 @@ void PoseSearch::evaluate(Node& node) {
 void PoseSearch::evaluateOn(Node& node, bool sub, bool fine) {
     bool empty = false;
     const std::vector<int>& pts = sub ? subset_ : all_;
-    std::unique_ptr<conic::Solver>& solver_ = sub ? solverSub_ : (fine ? solverFine_ : solverAll_);
+    std::unique_ptr<conic::Solver>& solver_ = sub ? solverSub_ : (fine ? solverFine_ : solverCoarse_);
     const conic::Problem prob = nodeProblem(node, pts, fine, &empty);
     node.hasStar = false;
     if (empty) {
@@ -458,12 +460,12 @@ void PoseSearch::evaluateOn(Node& node, bool sub, bool fine) {
             const Eigen::Vector2d e = D_.A * (p.head<2>() / p[2] - D_.m.col(pts[k])) / gamma_;
             slack += std::max(0.0, e.squaredNorm() - z[kVars + k]);
         }
-        const double trueCost = std::min(poseCost(D_, Ra, node.tStar), poseCost(D_, expSO3(node.w0), node.tStar));
+        const double trueCost = std::min(poseCost(D_, Ra, node.tStar), poseCost(D_, R0, node.tStar));
         const double gap = std::max(0.0, trueCost - node.lb);
         node.depthGap = std::min(gap, slack * gamma_ * gamma_);
         node.rotationGap = gap - node.depthGap;
         offer(Ra, node.tStar);
-        offer(expSO3(node.w0), node.tStar);
+        offer(R0, node.tStar);
     }
 }
 
