@@ -487,71 +487,56 @@ void KktSystem::restoreFactorIdentity() {
     ldl_.restoreFactor();
 }
 
-void KktSystem::multiplyTrue(const double* v, double* out) const {
-    // The factored upper triangle is K̃ = K + δ·diag(sign) (δ on the x diagonal, −δ on the y and z
-    // diagonals), so K v is its symmetric product minus δ·sign∘v. Column j is the first to write
-    // out[j] (earlier columns only hold rows < j), so out needs no clearing; the diagonal's
-    // contribution through the scatter is overwritten by the column's own sum.
-    // Two partial sums: the shared columns are long, and one sum would wait on each addition.
+// out[c] ← K v[c] for C vectors in one pass over the matrix (each gets exactly the operations of one).
+// The factored upper triangle is K̃ = K + δ·diag(sign) (δ on the x diagonal, −δ on the y and z
+// diagonals), so K v is its symmetric product minus δ·sign∘v. Column j is the first to write out[j]
+// (earlier columns only hold rows < j); the diagonal's contribution through the scatter is
+// overwritten by the column's own sum. Two partial sums: the shared columns are long, and one sum
+// would wait on each addition.
+template <int C>
+void KktSystem::multiplyTrueN(const double* const* v, double* const* out) const {
     const double delta = factoredDelta_;
     const int* Ki = Ki_.data();
     const double* Kx = Kx_.data();
     for (int j = 0; j < dim_; ++j) {
-        const double vj = v[j];
-        double acc0 = -delta * sign_[j] * vj, acc1 = 0;
-        out[j] = 0;
+        double vj[C], acc0[C], acc1[C];
+        for (int c = 0; c < C; ++c) {
+            vj[c] = v[c][j];
+            acc0[c] = -delta * sign_[j] * vj[c];
+            acc1[c] = 0;
+            out[c][j] = 0;
+        }
         int q = Kp_[j];
         const int end = Kp_[j + 1];
         for (; q + 1 < end; q += 2) {
             const int i0 = Ki[q], i1 = Ki[q + 1];
             const double k0 = Kx[q], k1 = Kx[q + 1];
-            acc0 += k0 * v[i0];
-            acc1 += k1 * v[i1];
-            out[i0] += k0 * vj;
-            out[i1] += k1 * vj;
+            for (int c = 0; c < C; ++c) {
+                acc0[c] += k0 * v[c][i0];
+                acc1[c] += k1 * v[c][i1];
+                out[c][i0] += k0 * vj[c];
+                out[c][i1] += k1 * vj[c];
+            }
         }
-        if (q < end) {
-            acc0 += Kx[q] * v[Ki[q]];
-            out[Ki[q]] += Kx[q] * vj;
-        }
-        out[j] = acc0 + acc1;
+        if (q < end)
+            for (int c = 0; c < C; ++c) {
+                acc0[c] += Kx[q] * v[c][Ki[q]];
+                out[c][Ki[q]] += Kx[q] * vj[c];
+            }
+        for (int c = 0; c < C; ++c) out[c][j] = acc0[c] + acc1[c];
     }
 }
 
+void KktSystem::multiplyTrue(const double* v, double* out) const {
+    const double* vs[1] = {v};
+    double* outs[1] = {out};
+    multiplyTrueN<1>(vs, outs);
+}
+
 void KktSystem::multiplyTrue2(const double* v, const double* w, double* out, double* outW) const {
-    // multiplyTrue on two vectors in one pass over the matrix (each gets exactly its operations).
-    const double delta = factoredDelta_;
-    const int* Ki = Ki_.data();
-    const double* Kx = Kx_.data();
-    for (int j = 0; j < dim_; ++j) {
-        const double vj = v[j], wj = w[j];
-        double acc0 = -delta * sign_[j] * vj, acc1 = 0;
-        double accW0 = -delta * sign_[j] * wj, accW1 = 0;
-        out[j] = 0;
-        outW[j] = 0;
-        int q = Kp_[j];
-        const int end = Kp_[j + 1];
-        for (; q + 1 < end; q += 2) {
-            const int i0 = Ki[q], i1 = Ki[q + 1];
-            const double k0 = Kx[q], k1 = Kx[q + 1];
-            acc0 += k0 * v[i0];
-            acc1 += k1 * v[i1];
-            accW0 += k0 * w[i0];
-            accW1 += k1 * w[i1];
-            out[i0] += k0 * vj;
-            out[i1] += k1 * vj;
-            outW[i0] += k0 * wj;
-            outW[i1] += k1 * wj;
-        }
-        if (q < end) {
-            acc0 += Kx[q] * v[Ki[q]];
-            accW0 += Kx[q] * w[Ki[q]];
-            out[Ki[q]] += Kx[q] * vj;
-            outW[Ki[q]] += Kx[q] * wj;
-        }
-        out[j] = acc0 + acc1;
-        outW[j] = accW0 + accW1;
-    }
+    const double* vs[2] = {v, w};
+    double* outs[2] = {out, outW};
+    multiplyTrueN<2>(vs, outs);
 }
 
 double KktSystem::solve(const double* rhs, double* sol, int refineSteps) {
@@ -625,7 +610,7 @@ inline double maxAbs(double m, double x) { return std::max(m, std::abs(x)); }
 }  // namespace
 
 double KktSystem::refineTarget(const double* rhs) const {
-    // Refine while the residual is above Clarabel's default (1e-12 + 1e-13·‖rhs‖) and each step
+    // Refine while the residual is above 1e-10 + 1e-11·‖rhs‖ (100× Clarabel's default) and each step
     // still gains at least a factor 5.
     // Four partial maxima (one would be a chain of dependent comparisons as long as the system):
     // the same maximum, as NaNs are skipped by each.

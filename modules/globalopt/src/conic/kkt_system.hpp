@@ -70,6 +70,8 @@ private:
     void writeIdentity();                                   // K̃'s values with W = I
     void multiplyTrue(const double* v, double* out) const;  // out ← K v without δ (permuted order)
     void multiplyTrue2(const double* v, const double* w, double* out, double* outW) const;  // both at once
+    template <int C>
+    void multiplyTrueN(const double* const* v, double* const* out) const;
     /// After work ← K̃⁻¹b (b, work permuted): the residual check and refinement, then sol ← work
     /// unpermuted. rhs is b in the original order (for its norm).
     double refineAndUnpermute(const double* rhs, const double* b, std::vector<double>& work, double* sol,
