@@ -10,24 +10,54 @@ namespace conic {
 
 namespace {
 
-double dot(const double* a, const double* b, int d) {
+template <class Size>
+double dot(const double* a, const double* b, Size d) {
     double r = 0;
     for (int i = 0; i < d; ++i) r += a[i] * b[i];
     return r;
 }
 
-double norm(const double* a, int d) { return std::sqrt(dot(a, a, d)); }
+template <class Size>
+double norm(const double* a, Size d) { return std::sqrt(dot(a, a, d)); }
+
+double det(const double* a, int d) {
+    const double n1 = norm(a + 1, d - 1);
+    return (a[0] - n1) * (a[0] + n1);
+}
+
+/// min(alpha, −u_i/du_i over the rows with du_i < 0), a packet of rows at a time: the minimum of
+/// the same candidates as a row-by-row loop (the order does not matter: a candidate is never NaN,
+/// u being finite).
+double orthantStep(const double* u, const double* du, int rows, double alpha) {
+    using namespace Eigen::internal;
+    using Packet = packet_traits<double>::type;
+    constexpr int kWidth = unpacket_traits<Packet>::size;
+    int i = 0;
+    if (rows >= kWidth) {
+        Packet acc = pset1<Packet>(alpha);
+        const Packet zero = pzero(acc);
+        for (; i + kWidth <= rows; i += kWidth) {
+            const Packet d = ploadu<Packet>(du + i);
+            const Packet q = pdiv(pnegate(ploadu<Packet>(u + i)), d);
+            acc = pselect(pcmp_lt(d, zero), pmin(acc, q), acc);
+        }
+        alpha = predux_min(acc);
+    }
+    for (; i < rows; ++i)
+        if (du[i] < 0) alpha = std::min(alpha, -u[i] / du[i]);
+    return alpha;
+}
 
 /// Largest α ∈ [0, alphaMax] with u + α·du in the second-order cone, u strictly inside: the
 /// smallest positive root of q(α) = det(u + α du) (leaving Q means crossing det = 0 first).
-double socStep(const double* u, const double* du, int d, double alphaMax) {
+double socStep(const double* u, const double* du, double uDet, int d, double alphaMax) {
     // The first coordinate must stay non-negative (this alone is the cone when d = 1).
     double alpha = alphaMax;
     if (du[0] < 0) alpha = std::min(alpha, -u[0] / du[0]);
     if (d == 1) return alpha;
-    const double a = lorentzDet(du, d);
+    const double a = det(du, d);
     const double b = 2 * (u[0] * du[0] - dot(u + 1, du + 1, d - 1));
-    const double c = std::max(0.0, lorentzDet(u, d));
+    const double c = std::max(0.0, uDet);
     if (c == 0) return 0;
     double disc = b * b - 4 * a * c;
     // q(α) = aα² + bα + c > 0 for all α ≥ 0 when a, b ≥ 0, or when a > 0 and there is no real root.
@@ -52,10 +82,8 @@ double socStep(const double* u, const double* du, int d, double alphaMax) {
 
 }  // namespace
 
-double lorentzDet(const double* a, int d) {
-    const double n1 = norm(a + 1, d - 1);
-    return (a[0] - n1) * (a[0] + n1);
-}
+double lorentzDet(const double* a, int d) { return det(a, d); }
+
 
 ConeSet::ConeSet(int nonneg, const std::vector<int>& socSizes) : nonneg_(nonneg) {
     rows_ = nonneg;
@@ -66,6 +94,8 @@ ConeSet::ConeSet(int nonneg, const std::vector<int>& socSizes) : nonneg_(nonneg)
     }
     w_.assign(rows_, 1.0);
     eta_.assign(socSizes.size(), 1.0);
+    sDet_.assign(socSizes.size(), 1.0);
+    zDet_.assign(socSizes.size(), 1.0);
     lambda_.assign(rows_, 0.0);
 }
 
@@ -101,10 +131,9 @@ bool ConeSet::interior(const double* u) const {
 }
 
 bool ConeSet::updateScaling(const double* s, const double* z) {
-    for (int i = 0; i < nonneg_; ++i) {
+    for (int i = 0; i < nonneg_; ++i) {  // λ = W z is applyW's, at the end
         if (!(s[i] > 0) || !(z[i] > 0)) return false;
         w_[i] = std::sqrt(s[i] / z[i]);
-        lambda_[i] = std::sqrt(s[i] * z[i]);
     }
     for (size_t k = 0; k < socStart_.size(); ++k) {
         const int o = socStart_[k], d = socSize_[k];
@@ -112,14 +141,21 @@ bool ConeSet::updateScaling(const double* s, const double* z) {
         const double* zk = z + o;
         const double sdet = lorentzDet(sk, d), zdet = lorentzDet(zk, d);
         if (!(sk[0] > 0) || !(zk[0] > 0) || !(sdet > 0) || !(zdet > 0)) return false;
+        sDet_[k] = sdet;  // for stepLength
+        zDet_[k] = zdet;
         const double ss = std::sqrt(sdet), zs = std::sqrt(zdet);
-        // γ² = (1 + s̄ᵀz̄)/2, w̄ = (s̄ + J z̄)/(2γ)
-        double sz = 0;
-        for (int i = 0; i < d; ++i) sz += (sk[i] / ss) * (zk[i] / zs);
-        const double gamma = std::sqrt(0.5 * (1 + sz));
+        // γ² = (1 + s̄ᵀz̄)/2, w̄ = (s̄ + J z̄)/(2γ); s̄ waits in w̄'s rows, z̄ in λ's (λ comes last).
         double* w = w_.data() + o;
-        w[0] = (sk[0] / ss + zk[0] / zs) / (2 * gamma);
-        for (int i = 1; i < d; ++i) w[i] = (sk[i] / ss - zk[i] / zs) / (2 * gamma);
+        double* zbar = lambda_.data() + o;
+        double sz = 0;
+        for (int i = 0; i < d; ++i) {
+            w[i] = sk[i] / ss;
+            zbar[i] = zk[i] / zs;
+            sz += w[i] * zbar[i];
+        }
+        const double gamma = std::sqrt(0.5 * (1 + sz));
+        w[0] = (w[0] + zbar[0]) / (2 * gamma);
+        for (int i = 1; i < d; ++i) w[i] = (w[i] - zbar[i]) / (2 * gamma);
         // Re-normalise w̄ to unit Lorentz norm (w̄₀ = √(1 + ‖w̄₁‖²)) against rounding.
         w[0] = std::sqrt(1 + dot(w + 1, w + 1, d - 1));
         eta_[k] = std::sqrt(ss / zs);
@@ -214,13 +250,24 @@ void ConeSet::inverseProduct(const double* u, const double* v, double* out) cons
     }
 }
 
-double ConeSet::stepLength(const double* u, const double* du, double alphaMax) const {
+double ConeSet::stepLength(const double* s, const double* ds, const double* z, const double* dz,
+                           double alphaMax) const {
+    double alpha = orthantStep(z, dz, nonneg_, orthantStep(s, ds, nonneg_, alphaMax));
+    for (size_t k = 0; k < socStart_.size(); ++k) {
+        const int o = socStart_[k];
+        alpha = std::min(alpha, socStep(s + o, ds + o, sDet_[k], socSize_[k], alpha));
+        alpha = std::min(alpha, socStep(z + o, dz + o, zDet_[k], socSize_[k], alpha));
+    }
+    return std::max(0.0, alpha);
+}
+
+double ConeSet::stepLength1(const double* u, const double* du, double alphaMax) const {
     double alpha = alphaMax;
     for (int i = 0; i < nonneg_; ++i)
         if (du[i] < 0) alpha = std::min(alpha, -u[i] / du[i]);
     for (size_t k = 0; k < socStart_.size(); ++k) {
         const int o = socStart_[k];
-        alpha = std::min(alpha, socStep(u + o, du + o, socSize_[k], alpha));
+        alpha = std::min(alpha, socStep(u + o, du + o, det(u + o, socSize_[k]), socSize_[k], alpha));
     }
     return std::max(0.0, alpha);
 }

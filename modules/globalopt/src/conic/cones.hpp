@@ -52,8 +52,11 @@ public:
     void product(const double* u, const double* v, double* out) const;
     void inverseProduct(const double* u, const double* v, double* out) const;
 
-    /// Largest α ∈ [0, alphaMax] with u + α·du ∈ K (u ∈ int K).
-    double stepLength(const double* u, const double* du, double alphaMax) const;
+    /// Largest α ∈ [0, alphaMax] with s + α·ds ∈ K and z + α·dz ∈ K, for the s, z of the last
+    /// updateScaling (whose determinants it reuses).
+    double stepLength(const double* s, const double* ds, const double* z, const double* dz,
+                      double alphaMax) const;
+    double stepLength1(const double* u, const double* du, double alphaMax) const;
     /// True if u is in the interior of K (strictly).
     bool interior(const double* u) const;
 
@@ -64,6 +67,7 @@ private:
     // Scaling: orthant w_i (first nonneg_ entries); SOC k: eta_[k] and w̄ stored at its rows in w_.
     std::vector<double> w_;
     std::vector<double> eta_;
+    std::vector<double> sDet_, zDet_;  // det s, det z per SOC at the last updateScaling
     std::vector<double> lambda_;
 };
 

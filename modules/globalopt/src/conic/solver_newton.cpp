@@ -115,9 +115,7 @@ double Solver::Impl::stepLength(double alphaMax) {
         a = std::min(a, -tau / dtau);
     if (dkappa < 0)
         a = std::min(a, -kappa / dkappa);
-    a = cones.stepLength(s.data(), ds.data(), a);
-    a = cones.stepLength(z.data(), dz.data(), a);
-    return a;
+    return cones.stepLength(s.data(), ds.data(), z.data(), dz.data(), a);
 }
 
 }  // namespace conic
