@@ -45,8 +45,8 @@ Status Solver::solve() {
             // --- residuals
             d.computeResiduals();
             const double tau = d.tau;
-            const double pcost = d.cI.dot(d.x) / tau;  // of the equilibrated problem (σ·original)
-            const double bz = d.bI.dot(d.y) + d.h.dot(d.z);
+            const double pcost = d.cx / tau;  // of the equilibrated problem (σ·original)
+            const double bz = d.by + d.hz;
             const double dcost = -bz / tau;
             const double sz = d.s.dot(d.z);
             const double mu = (sz + d.tau * d.kappa) / (nu + 1);
@@ -85,7 +85,7 @@ Status Solver::solve() {
                     status = Status::PRIMAL_INFEASIBLE;
                     break;
                 }
-                const double cx = d.cI.dot(d.x);
+                const double cx = d.cx;
                 if (cx < 0) {
                     const double ax = infNorm(d.ry + d.bI * tau), gxs = infNorm(d.rz + d.h * tau);
                     if (std::max(ax, gxs) <= st.infTol * -cx) {
@@ -134,13 +134,9 @@ Status Solver::solve() {
             d.cones.applyWinv(d.ds.data(), d.t1.data());
             d.cones.applyW(d.dz.data(), d.t2.data());
             d.cones.product(d.t1.data(), d.t2.data(), d.t3.data());
-            d.cones.product(lambda.data(), lambda.data(), d.dsCorr.data());
-            d.dsCorr += d.t3;
-            {
-                Vector& e = d.t1;  // identity element, scaled
-                d.cones.setIdentity(e.data());
-                d.dsCorr -= sigma * mu * e;
-            }
+            d.dsCorr += d.t3;  // dsCorr still holds λ∘λ from the affine step
+            // − σμe: the identity's zeros would subtract σμ·0 = +0 (σμ > 0), which changes nothing
+            d.cones.shift(d.dsCorr.data(), -(sigma * mu));
             const double dkappaTarget = d.tau * d.kappa + d.dkappa * d.dtau - sigma * mu;
             auto t3 = Clock::now();
             info.timeScaling += seconds(t2, t3);
@@ -152,12 +148,15 @@ Status Solver::solve() {
             const double alpha = st.stepFraction * d.stepLength(1.0 / st.stepFraction);
             double a = std::min(1.0, alpha);
             // Guard against rounding in the step length: the new s, z must be strictly interior.
+            bool stepped = false;  // t1, t2 hold the new s + a·Δs, z + a·Δz
             for (int back = 0; back < 20 && a > 0; ++back) {
                 d.t1 = d.s + a * d.ds;
                 d.t2 = d.z + a * d.dz;
                 if (d.cones.interior(d.t1.data()) && d.cones.interior(d.t2.data()) &&
-                    d.tau + a * d.dtau > 0 && d.kappa + a * d.dkappa > 0)
+                    d.tau + a * d.dtau > 0 && d.kappa + a * d.dkappa > 0) {
+                    stepped = true;
                     break;
+                }
                 a *= 0.5;
             }
             info.timeScaling += seconds(t4, Clock::now());
@@ -179,8 +178,13 @@ Status Solver::solve() {
             }
             d.x += a * d.dx;
             d.y += a * d.dy;
-            d.z += a * d.dz;
-            d.s += a * d.ds;
+            if (stepped) {
+                d.z.swap(d.t2);
+                d.s.swap(d.t1);
+            } else {
+                d.z += a * d.dz;
+                d.s += a * d.ds;
+            }
             d.tau += a * d.dtau;
             d.kappa += a * d.dkappa;
         }

@@ -147,6 +147,7 @@ struct Solver::Impl {
     double tau = 1, kappa = 1;
     Vector rx, ry, rz;
     double rtau = 0;
+    double cx = 0, by = 0, hz = 0;  // cᵀx, bᵀy, hᵀz of the last computeResiduals
     Vector rhs, rhsB, sol1, sol2;  // stacked (x, y, z)
     Vector bestSol1, bestSol2;     // factorAndSolve: the solutions of the best δ while a larger one is tried
     Vector dx, dy, dz, ds;

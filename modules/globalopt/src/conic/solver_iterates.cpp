@@ -54,7 +54,10 @@ void Solver::Impl::computeResiduals() {
     rz = s - h * tau;
     addMtvAndMx(A, y.data(), rx.data(), x.data(), ry.data());
     addMtvAndMx(G, z.data(), rx.data(), x.data(), rz.data());
-    rtau = cI.dot(x) + bI.dot(y) + h.dot(z) + kappa;
+    cx = cI.dot(x);
+    by = bI.dot(y);
+    hz = h.dot(z);
+    rtau = cx + by + hz + kappa;
 }
 
 double Solver::Impl::certifiedBoundAtIterate() {
