@@ -124,7 +124,7 @@ Status Solver::solve() {
             d.cones.product(lambda.data(), lambda.data(), d.dsCorr.data());
             d.directionRhs(1.0, d.dsCorr, d.rhsB);
             d.factorAndSolve(false, d.mu > d.refineBelowMu ? -1 : st.refineSteps, info, true);
-            d.directionFinish(1.0, d.tau * d.kappa);
+            d.directionFinish(1.0, d.tau * d.kappa, true);
             auto t2 = Clock::now();
             info.timeKkt += seconds(t1, t2);
             const double alphaAff = d.stepLength(1.0);

@@ -173,9 +173,11 @@ struct Solver::Impl {
     /// Solves for the direction given the right-hand sides; fills dx, dy, dz, ds, dtau, dkappa.
     void direction(double dScale, const Vector& dsTarget, double dkappaTarget);
     /// The two halves of direction(): its right-hand side (into out; t1, t2 hold λ \ d_s, W(λ \ d_s)),
-    /// and, once sol2 solves it, the step from sol1 and sol2.
+    /// and, once sol2 solves it, the step from sol1 and sol2. newSol1: sol1 changed since the last
+    /// call (the predictor's); the corrector reuses the predictor's (c, b, h)ᵀsol1.
     void directionRhs(double dScale, const Vector& dsTarget, Vector& out);
-    void directionFinish(double dScale, double dkappaTarget);
+    void directionFinish(double dScale, double dkappaTarget, bool newSol1);
+    double q1 = 0;  // (c, b, h)ᵀsol1 of this iteration's sol1
     /// Factors and solves K·sol1 = rhs (and, with both, K·sol2 = rhsB in the same pass).
     void factorAndSolve(bool identity, int refine, Info& info, bool both = false);
     double mu = 0, refineBelowMu = 0;  // current μ; refine the direction solves only below this

@@ -83,7 +83,7 @@ void Solver::Impl::direction(double dScale, const Vector& dsTarget, double dkapp
     const double res2 = kkt.solve(rhs.data(), sol2.data(), refine);
     if (set.verbose > 1)
         std::printf("     kkt residual %.2e (rhs %.2e)\n", res2, rhs.lpNorm<Eigen::Infinity>());
-    directionFinish(dScale, dkappaTarget);
+    directionFinish(dScale, dkappaTarget, false);
 }
 
 void Solver::Impl::directionRhs(double dScale, const Vector& dsTarget, Vector& out) {
@@ -95,8 +95,9 @@ void Solver::Impl::directionRhs(double dScale, const Vector& dsTarget, Vector& o
     out.segment(n + p, m) = -dScale * rz + t2;
 }
 
-void Solver::Impl::directionFinish(double dScale, double dkappaTarget) {
-    const double q1 = cI.dot(sol1.head(n)) + bI.dot(sol1.segment(n, p)) + h.dot(sol1.segment(n + p, m));
+void Solver::Impl::directionFinish(double dScale, double dkappaTarget, bool newSol1) {
+    if (newSol1)
+        q1 = cI.dot(sol1.head(n)) + bI.dot(sol1.segment(n, p)) + h.dot(sol1.segment(n + p, m));
     const double q2 = cI.dot(sol2.head(n)) + bI.dot(sol2.segment(n, p)) + h.dot(sol2.segment(n + p, m));
     const double dtauTarget = dScale * rtau;
     dtau = (dtauTarget + q2 - dkappaTarget / tau) / (kappa / tau - q1);
