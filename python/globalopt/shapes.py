@@ -685,15 +685,20 @@ def _build(T, L, U, lnum, unum, norm, relaxation):
               "rp": np.full(k, -1), "w": np.full((k, 2), -1)}
     later_soc, later_rsoc = [], []
 
+    # Coefficients that are zero in the program itself are left out (as the C++ node relaxation
+    # does): zero at every node, they are no part of the shared pattern.
     def g_expr(i, extra_parts=(), scale=1.0, const_add=0.0):
-        parts = [(y, T.a[i] * scale)] + list(extra_parts)
+        nz = T.a[i] != 0
+        parts = [(y[nz], T.a[i][nz] * scale)] + list(extra_parts)
         return _aff(*parts, const=T.b[i] * scale + const_add)
 
     def e_expr(i, d):
-        return _aff((y, T.E[i, d]), const=T.e0[i, d])
+        nz = T.E[i, d] != 0
+        return _aff((y[nz], T.E[i, d][nz]), const=T.e0[i, d])
 
     for coef, const in T.extra:
-        Bd.nonneg(_aff((y, coef), const=const))
+        coef = np.asarray(coef, dtype=float)
+        Bd.nonneg(_aff((y[coef != 0], coef[coef != 0]), const=const))
 
     for i in range(k):
         is_ref = i == T.ref

@@ -34,11 +34,18 @@ void checkVector(const Eigen::VectorXd& v, int n, const char* name) {
             CV_Error(Error::StsBadArg, cv::format("%s[%d] must be finite, got %g", name, i, v[i]));
 }
 
-// e_ij(x) + k·const, with coefficients scaled by k.
+// The rows below leave out the coefficients that are zero in the program itself (a resection
+// term's numerator and denominator each involve 4 and 3 of the 11 unknowns): such an entry is zero
+// at every node, whatever the box, so it is no part of the pattern the nodes share. Kept, it would
+// be an explicit zero of G — 55 % of a resection node's entries — that the conic solver carries
+// through its KKT system, residuals and products.
+
+// e_ij(x).
 AffineExpr numeratorRow(const Term& t, int j, int d) {
     AffineExpr r;
     for (int c = 0; c < d; ++c)
-        r.add(c, t.E(j, c));
+        if (t.E(j, c) != 0)
+            r.add(c, t.E(j, c));
     return r.plus(t.e0[j]);
 }
 
@@ -48,7 +55,8 @@ AffineExpr denominatorRow(const Term& t, int d, double k = 1.0, double c0 = 0.0,
     if (t.convex)
         return r.plus(k + c0, varies);
     for (int c = 0; c < d; ++c)
-        r.add(c, k * t.a[c], varies);
+        if (t.a[c] != 0)
+            r.add(c, k * t.a[c], varies);
     return r.plus(k * t.a0 + c0, varies || c0 != 0.0);
 }
 
@@ -156,7 +164,8 @@ NodeRelaxation buildNodeRelaxation(const FractionalProgram& P, const NodeBox& bo
     for (const Inequality& q : P.inequalities) {  // aᵀx + a0 ≥ 0
         AffineExpr row;
         for (int c = 0; c < d; ++c)
-            row.add(c, q.a[c]);
+            if (q.a[c] != 0)
+                row.add(c, q.a[c]);
         B.addNonneg(row.plus(q.a0));
     }
 
