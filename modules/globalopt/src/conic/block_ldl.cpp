@@ -16,10 +16,11 @@ void BlockLdl::analyse(int n, const std::vector<int>& colStart, const std::vecto
     n1_ = n - trailing;
     // The first n₁ columns hold exactly K₁₁ (upper triangle: rows ≤ column), so K₁₁ is a prefix of
     // the pattern and of the values.
-    const std::vector<int> p11(colStart.begin(), colStart.begin() + n1_ + 1);
-    const std::vector<int> i11(rowIndex.begin(), rowIndex.begin() + colStart[n1_]);
     row12_.clear(), col12_.clear(), idx12_.clear();
     row22_.clear(), col22_.clear(), idx22_.clear();
+    const size_t numTrailing = colStart[n] - colStart[n1_];  // the entries of K₁₂ and K₂₂
+    for (std::vector<int>* v : {&row12_, &col12_, &idx12_}) v->reserve(numTrailing);
+    for (std::vector<int>* v : {&row22_, &col22_, &idx22_}) v->reserve(s_ * (s_ + 1) / 2);
     for (int j = n1_; j < n; ++j)
         for (int q = colStart[j]; q < colStart[j + 1]; ++q) {
             const int i = rowIndex[q];
@@ -28,7 +29,7 @@ void BlockLdl::analyse(int n, const std::vector<int>& colStart, const std::vecto
             else
                 row22_.push_back(i - n1_), col22_.push_back(j - n1_), idx22_.push_back(q);
         }
-    sparse_.analyse(n1_, p11, i11);
+    sparse_.analyse(n1_, colStart.data(), rowIndex.data());
 
     // The stored rows of W: the rows of K₁₂ closed under elimination-tree parents (a parent comes
     // after its child, so one ascending pass closes the set).

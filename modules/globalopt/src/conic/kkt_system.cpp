@@ -15,8 +15,11 @@ namespace conic {
 
 namespace {
 
-struct Entry {
-    int row, col, id;  // id indexes the value slot it feeds
+/// The symmetric pattern of K (both triangles), CSC: the neighbours of node v (itself included) are
+/// index[start[v]] … index[start[v + 1] − 1].
+struct Graph {
+    std::vector<int> start, index;
+    int size() const { return static_cast<int>(start.size()) - 1; }
 };
 
 /// The arrow order: the unknowns shared by many terms (x-columns of unusually high degree) last,
@@ -24,11 +27,11 @@ struct Entry {
 /// each in the order `base` gives it. Eliminating a whole term before the shared block is what
 /// makes the factorisation per-term blocks plus one small Schur complement. Empty if the pattern
 /// has no such structure.
-std::vector<int> arrowOrder(const Eigen::SparseMatrix<double, Eigen::ColMajor, int>& pat, int n,
+std::vector<int> arrowOrder(const Graph& pat, int n,
                             const std::vector<int>& base, std::vector<char>& shared) {
-    const int N = static_cast<int>(pat.cols());
+    const int N = pat.size();
     std::vector<int> degree(N);
-    for (int j = 0; j < N; ++j) degree[j] = pat.outerIndexPtr()[j + 1] - pat.outerIndexPtr()[j];
+    for (int j = 0; j < N; ++j) degree[j] = pat.start[j + 1] - pat.start[j];
     std::vector<int> sortedDeg(degree);
     std::nth_element(sortedDeg.begin(), sortedDeg.begin() + N / 2, sortedDeg.end());
     const int threshold = std::max(16, 8 * sortedDeg[N / 2]);
@@ -47,8 +50,8 @@ std::vector<int> arrowOrder(const Eigen::SparseMatrix<double, Eigen::ColMajor, i
         while (!stack.empty()) {
             const int v = stack.back();
             stack.pop_back();
-            for (int k = pat.outerIndexPtr()[v]; k < pat.outerIndexPtr()[v + 1]; ++k) {
-                const int w = pat.innerIndexPtr()[k];
+            for (int k = pat.start[v]; k < pat.start[v + 1]; ++k) {
+                const int w = pat.index[k];
                 if (!shared[w] && comp[w] < 0) {
                     comp[w] = numComp;
                     stack.push_back(w);
@@ -69,8 +72,8 @@ std::vector<int> arrowOrder(const Eigen::SparseMatrix<double, Eigen::ColMajor, i
     std::vector<char> boundary(N, 0);
     for (int v = 0; v < N; ++v)
         if (!shared[v])
-            for (int k = pat.outerIndexPtr()[v]; k < pat.outerIndexPtr()[v + 1]; ++k)
-                if (shared[pat.innerIndexPtr()[k]]) boundary[v] = 1;
+            for (int k = pat.start[v]; k < pat.start[v + 1]; ++k)
+                if (shared[pat.index[k]]) boundary[v] = 1;
     std::sort(nodes.begin(), nodes.end(), [&](int a, int b) {
         const long ka = shared[a] ? N : firstPos[comp[a]], kb = shared[b] ? N : firstPos[comp[b]];
         if (ka != kb) return ka < kb;
@@ -89,16 +92,16 @@ std::vector<int> arrowOrder(const Eigen::SparseMatrix<double, Eigen::ColMajor, i
 /// one of its cone rows, an equality row after all of its variables), with the nodes adjacent to the
 /// shared block (or filled towards it) taken last; components one after another, the shared nodes
 /// at the end. Empty if the pattern does not qualify (the caller falls back to minimum degree).
-std::vector<int> localArrowOrder(const Eigen::SparseMatrix<double, Eigen::ColMajor, int>& pat, int n, int p,
+std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
                                  std::vector<char>& shared) {
     using Mask = unsigned long long;
     constexpr int kMaxComp = 64;
-    const int N = static_cast<int>(pat.cols());
+    const int N = pat.size();
     // Small systems keep the minimum-degree path: its analysis costs next to nothing there, and
     // it gives them the factor (and so the rounding) they always had.
     if (N < 64) return {};
-    const int* Pp = pat.outerIndexPtr();
-    const int* Pi = pat.innerIndexPtr();
+    const int* Pp = pat.start.data();
+    const int* Pi = pat.index.data();
     std::vector<int> degree(N);
     for (int j = 0; j < N; ++j) degree[j] = Pp[j + 1] - Pp[j];
     std::vector<int> sortedDeg(degree);
@@ -204,9 +207,9 @@ std::vector<int> localArrowOrder(const Eigen::SparseMatrix<double, Eigen::ColMaj
 /// 1e114 on a matrix of condition 200, and 0.33 with an equality row eliminated after only one of
 /// its variables). So a variable waits for one of its cone rows, an equality row for all of its
 /// variables; among the nodes that may go, the one earliest in `base` goes first.
-std::vector<int> stableOrder(const Eigen::SparseMatrix<double, Eigen::ColMajor, int>& pat, int n, int p,
+std::vector<int> stableOrder(const Graph& pat, int n, int p,
                              const std::vector<int>& base) {
-    const int N = static_cast<int>(pat.cols());
+    const int N = pat.size();
     auto type = [&](int v) { return v < n ? 1 : (v < n + p ? 2 : 0); };  // 0 cone row, 1 variable, 2 equality
     // waiting[v]: how many more eliminations v needs (a variable: one cone row; an equality: each
     // of its variables); 0 = may go.
@@ -214,8 +217,8 @@ std::vector<int> stableOrder(const Eigen::SparseMatrix<double, Eigen::ColMajor, 
     for (int v = 0; v < N; ++v) {
         if (type(v) == 0) continue;
         int count = 0;
-        for (int k = pat.outerIndexPtr()[v]; k < pat.outerIndexPtr()[v + 1]; ++k) {
-            const int w = pat.innerIndexPtr()[k];
+        for (int k = pat.start[v]; k < pat.start[v + 1]; ++k) {
+            const int w = pat.index[k];
             if (w != v && type(w) == (type(v) == 1 ? 0 : 1)) ++count;
         }
         waiting[v] = type(v) == 1 ? std::min(count, 1) : count;
@@ -232,8 +235,8 @@ std::vector<int> stableOrder(const Eigen::SparseMatrix<double, Eigen::ColMajor, 
         perm[v] = next++;
         const int unlocks = type(v) == 0 ? 1 : (type(v) == 1 ? 2 : -1);
         if (unlocks < 0) continue;
-        for (int k = pat.outerIndexPtr()[v]; k < pat.outerIndexPtr()[v + 1]; ++k) {
-            const int w = pat.innerIndexPtr()[k];
+        for (int k = pat.start[v]; k < pat.start[v + 1]; ++k) {
+            const int w = pat.index[k];
             if (type(w) == unlocks && waiting[w] > 0 && --waiting[w] == 0) queue.push({base[w], w});
         }
     }
@@ -243,14 +246,14 @@ std::vector<int> stableOrder(const Eigen::SparseMatrix<double, Eigen::ColMajor, 
 
 /// True if `perm` obeys the rules stableOrder enforces: every variable with a cone row after one of
 /// its cone rows, every equality row after all of its variables.
-bool isStableOrder(const Eigen::SparseMatrix<double, Eigen::ColMajor, int>& pat, int n, int p,
+bool isStableOrder(const Graph& pat, int n, int p,
                    const std::vector<int>& perm) {
-    const int N = static_cast<int>(pat.cols());
+    const int N = pat.size();
     for (int v = 0; v < n + p; ++v) {
         const bool variable = v < n;
         bool any = false, ok = false;
-        for (int k = pat.outerIndexPtr()[v]; k < pat.outerIndexPtr()[v + 1]; ++k) {
-            const int w = pat.innerIndexPtr()[k];
+        for (int k = pat.start[v]; k < pat.start[v + 1]; ++k) {
+            const int w = pat.index[k];
             if (variable ? w < n + p : (w >= n || w == v)) continue;  // a variable looks at cone rows, an equality at variables
             any = true;
             if (perm[w] < perm[v]) ok = true;
@@ -275,79 +278,74 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     dim_ = n_ + p_ + m_;
     delta_ = staticReg;
     const int yo = n_, zo = n_ + p_;
+    const int* Ap = A.outerIndexPtr();
+    const int* Ai = A.innerIndexPtr();
+    const int* Gp = G.outerIndexPtr();
+    const int* Gi = G.innerIndexPtr();
 
-    // Entries of the upper triangle in the original order; id = index of the slot in posOf.
-    std::vector<Entry> entries;
-    entries.reserve(A.nonZeros() + G.nonZeros() + dim_ * 2);
-    int id = 0;
-    posDiagX_.assign(n_, -1);
-    posDiagY_.assign(p_, -1);
-    posOrth_.assign(cones.nonneg(), -1);
-    posA_.assign(A.nonZeros(), -1);
-    posG_.assign(G.nonZeros(), -1);
-    posSoc_.assign(cones.numSoc(), {});
-    std::vector<int*> slot;  // where each entry's final position goes
-    auto add = [&](int r, int c, int* dst) {
-        entries.push_back({r, c, id++});
-        slot.push_back(dst);
+    // The entries of the upper triangle in the original order, which is also the order of their
+    // slots: x diagonal, A, G, y diagonal, orthant diagonal, each SOC block row by row.
+    // forEachEntry(f) calls f(row, col) for each; the passes below enumerate them again rather than
+    // store them.
+    auto forEachEntry = [&](auto&& f) {
+        for (int j = 0; j < n_; ++j) f(j, j);
+        for (int j = 0; j < n_; ++j)
+            for (int k = Ap[j]; k < Ap[j + 1]; ++k) f(j, yo + Ai[k]);
+        for (int j = 0; j < n_; ++j)
+            for (int k = Gp[j]; k < Gp[j + 1]; ++k) f(j, zo + Gi[k]);
+        for (int i = 0; i < p_; ++i) f(yo + i, yo + i);
+        for (int i = 0; i < cones.nonneg(); ++i) f(zo + i, zo + i);
+        for (int k = 0; k < cones.numSoc(); ++k) {
+            const int o = zo + cones.socStart(k), d = cones.socSize(k);
+            for (int a = 0; a < d; ++a)
+                for (int b = a; b < d; ++b) f(o + a, o + b);
+        }
     };
-    for (int j = 0; j < n_; ++j) add(j, j, &posDiagX_[j]);
-    for (int j = 0; j < n_; ++j)
-        for (int k = A.outerIndexPtr()[j]; k < A.outerIndexPtr()[j + 1]; ++k)
-            add(j, yo + A.innerIndexPtr()[k], &posA_[k]);
-    for (int j = 0; j < n_; ++j)
-        for (int k = G.outerIndexPtr()[j]; k < G.outerIndexPtr()[j + 1]; ++k)
-            add(j, zo + G.innerIndexPtr()[k], &posG_[k]);
-    for (int i = 0; i < p_; ++i) add(yo + i, yo + i, &posDiagY_[i]);
-    for (int i = 0; i < cones.nonneg(); ++i) add(zo + i, zo + i, &posOrth_[i]);
-    size_t maxSoc = 0;
+    const int numA = static_cast<int>(A.nonZeros()), numG = static_cast<int>(G.nonZeros());
+    int numEntries = n_ + numA + numG + p_ + cones.nonneg();
+    int maxSoc = 0;
     for (int k = 0; k < cones.numSoc(); ++k) {
-        const int o = zo + cones.socStart(k), d = cones.socSize(k);
-        posSoc_[k].assign(d * (d + 1) / 2, -1);
-        maxSoc = std::max(maxSoc, posSoc_[k].size());
-        int q = 0;
-        for (int a = 0; a < d; ++a)
-            for (int b = a; b < d; ++b) add(o + a, o + b, &posSoc_[k][q++]);
+        const int d = cones.socSize(k);
+        numEntries += d * (d + 1) / 2;
+        maxSoc = std::max(maxSoc, d * (d + 1) / 2);
     }
     socW2_.assign(maxSoc, 0.0);
 
     // Minimum-degree order of the full symmetric pattern (Eigen's AMD; P.indices()[new] = old),
     // or the arrow order if its factor is smaller.
-    // The symmetric pattern (both triangles) by counting: every KKT position occurs once in entries.
-    // Written straight into the (compressed) matrix's arrays.
-    Eigen::SparseMatrix<double, Eigen::ColMajor, int> pat(dim_, dim_);
+    // The symmetric pattern (both triangles) by counting: every KKT position is one entry.
+    Graph pat;
+    pat.start.assign(dim_ + 1, 0);
+    forEachEntry([&](int r, int c) {
+        pat.start[c + 1]++;
+        if (r != c) pat.start[r + 1]++;
+    });
+    for (int j = 0; j < dim_; ++j) pat.start[j + 1] += pat.start[j];
+    pat.index.resize(pat.start[dim_]);
     {
-        int* colStart = pat.outerIndexPtr();  // zeroed by the constructor
-        for (const Entry& e : entries) {
-            colStart[e.col + 1]++;
-            if (e.row != e.col) colStart[e.row + 1]++;
-        }
-        for (int j = 0; j < dim_; ++j) colStart[j + 1] += colStart[j];
-        pat.resizeNonZeros(colStart[dim_]);
-        std::vector<int> next(colStart, colStart + dim_);
-        int* rowIndex = pat.innerIndexPtr();
-        for (const Entry& e : entries) {
-            rowIndex[next[e.col]++] = e.row;
-            if (e.row != e.col) rowIndex[next[e.row]++] = e.col;
-        }
-        std::fill(pat.valuePtr(), pat.valuePtr() + colStart[dim_], 1.0);
+        std::vector<int> next(pat.start.begin(), pat.start.end() - 1);
+        forEachEntry([&](int r, int c) {
+            pat.index[next[c]++] = r;
+            if (r != c) pat.index[next[r]++] = c;
+        });
     }
     // Upper-triangle CSC of the permuted pattern by a counting sort on the column (rows within a
     // column need no order for the up-looking factorisation). slotOf[k] = position of entry k.
     // Returns the cost of factoring it.
-    std::vector<int> slotOf(entries.size());
+    std::vector<int> slotOf(numEntries);
     auto buildPattern = [&](const std::vector<int>& perm, bool cost) {
         Kp_.assign(dim_ + 1, 0);
-        for (const Entry& e : entries) Kp_[std::max(perm[e.row], perm[e.col]) + 1]++;
+        forEachEntry([&](int r, int c) { Kp_[std::max(perm[r], perm[c]) + 1]++; });
         for (int j = 0; j < dim_; ++j) Kp_[j + 1] += Kp_[j];
         std::vector<int> next(Kp_.begin(), Kp_.end() - 1);
-        Ki_.resize(entries.size());
-        for (size_t k = 0; k < entries.size(); ++k) {
-            const int i = perm[entries[k].row], j = perm[entries[k].col];
+        Ki_.resize(numEntries);
+        int k = 0;
+        forEachEntry([&](int r, int c) {
+            const int i = perm[r], j = perm[c];
             const int q = next[std::max(i, j)]++;
             Ki_[q] = std::min(i, j);
-            slotOf[k] = q;
-        }
+            slotOf[k++] = q;
+        });
         return cost ? SparseLdl::factorCost(dim_, Kp_, Ki_) : 0.0;
     };
     int trailing = 0;
@@ -373,7 +371,11 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
         // its cost here); it overwrites its argument.
         Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P;
         {
-            Eigen::SparseMatrix<double, Eigen::ColMajor, int> work = pat;
+            Eigen::SparseMatrix<double, Eigen::ColMajor, int> work(dim_, dim_);
+            work.resizeNonZeros(static_cast<Eigen::Index>(pat.index.size()));
+            std::copy(pat.start.begin(), pat.start.end(), work.outerIndexPtr());
+            std::copy(pat.index.begin(), pat.index.end(), work.innerIndexPtr());
+            std::fill(work.valuePtr(), work.valuePtr() + pat.index.size(), 1.0);
             Eigen::internal::minimum_degree_ordering(work, P);
         }
         std::vector<int> amdOrder(dim_);
@@ -401,9 +403,21 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
         }
     }
     ldl_.analyse(dim_, Kp_, Ki_, trailing);
-    for (size_t k = 0; k < entries.size(); ++k) *slot[entries[k].id] = slotOf[k];
+    // slotOf lists the positions in the order of the slots (forEachEntry's).
+    const int* slot = slotOf.data();
+    auto take = [&](std::vector<int>& pos, int count) {
+        pos.assign(slot, slot + count);
+        slot += count;
+    };
+    take(posDiagX_, n_);
+    take(posA_, numA);
+    take(posG_, numG);
+    take(posDiagY_, p_);
+    take(posOrth_, cones.nonneg());
+    posSoc_.resize(cones.numSoc());
+    for (int k = 0; k < cones.numSoc(); ++k) take(posSoc_[k], cones.socSize(k) * (cones.socSize(k) + 1) / 2);
 
-    Kx_.assign(entries.size(), 0.0);
+    Kx_.assign(numEntries, 0.0);
     sign_.assign(dim_, -1);
     for (int j = 0; j < n_; ++j) sign_[perm_[j]] = +1;
     work_.assign(dim_, 0.0);

@@ -34,10 +34,10 @@ double SparseLdl::factorCost(int n, const std::vector<int>& colStart, const std:
     return cost;
 }
 
-void SparseLdl::analyse(int n, const std::vector<int>& colStart, const std::vector<int>& rowIndex) {
+void SparseLdl::analyse(int n, const int* colStart, const int* rowIndex) {
     n_ = n;
-    Kp_ = colStart;
-    Ki_ = rowIndex;
+    Kp_.assign(colStart, colStart + n + 1);
+    Ki_.assign(rowIndex, rowIndex + colStart[n]);
     etree_.assign(n, -1);
     Lnz_.assign(n, 0);
     iwork_.assign(n, 0);
@@ -70,11 +70,11 @@ void SparseLdl::analyse(int n, const std::vector<int>& colStart, const std::vect
     // The elimination schedule: row k of L needs the columns of its pattern in topological order
     // (found through the etree) and writes L(k, cidx) at a position that only depends on the
     // pattern. Recorded once here, factor() just replays it — no etree walks, no markers.
+    // One step per nonzero of L.
     schedStart_.assign(n + 1, 0);
-    schedCol_.clear();
-    schedPos_.clear();
-    schedCol_.reserve(Lp_[n]);
-    schedPos_.reserve(Lp_[n]);
+    schedCol_.resize(Lp_[n]);
+    schedPos_.resize(Lp_[n]);
+    int step = 0;
     for (int i = 0; i < n; ++i) next_[i] = Lp_[i];
     for (int k = 0; k < n; ++k) {
         int nnzY = 0;
@@ -94,11 +94,11 @@ void SparseLdl::analyse(int n, const std::vector<int>& colStart, const std::vect
             const int cidx = yIdx_[i];
             const int pos = next_[cidx]++;
             Li_[pos] = k;
-            schedCol_.push_back(cidx);
-            schedPos_.push_back(pos);
+            schedCol_[step] = cidx;
+            schedPos_[step++] = pos;
             yMarker_[cidx] = 0;
         }
-        schedStart_[k + 1] = static_cast<int>(schedCol_.size());
+        schedStart_[k + 1] = step;
     }
     diagPos_.assign(n, -1);
     for (int k = 0; k < n; ++k)

@@ -13,8 +13,9 @@ namespace conic {
 
 class SparseLdl {
 public:
-    /// Pattern of the upper triangle (diagonal included) in CSC: column j holds rows ≤ j.
-    void analyse(int n, const std::vector<int>& colStart, const std::vector<int>& rowIndex);
+    /// Pattern of the upper triangle (diagonal included) in CSC: column j holds rows ≤ j
+    /// (colStart has n + 1 entries; both are copied).
+    void analyse(int n, const int* colStart, const int* rowIndex);
 
     /// Work of one factorisation and two solves with that pattern (multiply-adds), and nnz(L),
     /// without allocating the factor: to compare orderings.
