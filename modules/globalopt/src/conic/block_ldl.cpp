@@ -15,27 +15,22 @@ void BlockLdl::analyse(int n, const std::vector<int>& colStart, const std::vecto
     s_ = trailing;
     n1_ = n - trailing;
     // The first n₁ columns hold exactly K₁₁ (upper triangle: rows ≤ column), so K₁₁ is a prefix of
-    // the pattern and of the values.
-    row12_.clear(), col12_.clear(), idx12_.clear();
-    row22_.clear(), col22_.clear(), idx22_.clear();
-    const size_t numTrailing = colStart[n] - colStart[n1_];  // the entries of K₁₂ and K₂₂
-    for (std::vector<int>* v : {&row12_, &col12_, &idx12_}) v->reserve(numTrailing);
-    for (std::vector<int>* v : {&row22_, &col22_, &idx22_}) v->reserve(s_ * (s_ + 1) / 2);
-    for (int j = n1_; j < n; ++j)
-        for (int q = colStart[j]; q < colStart[j + 1]; ++q) {
-            const int i = rowIndex[q];
-            if (i < n1_)
-                row12_.push_back(i), col12_.push_back(j - n1_), idx12_.push_back(q);
-            else
-                row22_.push_back(i - n1_), col22_.push_back(j - n1_), idx22_.push_back(q);
-        }
+    // the pattern and of the values; the last s columns hold K₁₂ (rows < n₁) and K₂₂.
     sparse_.analyse(n1_, colStart.data(), rowIndex.data());
 
     // The stored rows of W: the rows of K₁₂ closed under elimination-tree parents (a parent comes
     // after its child, so one ascending pass closes the set).
-    const std::vector<int>& parent = sparse_.etree();
     std::vector<int> stored(n1_, -1);
-    for (int i : row12_) stored[i] = 0;
+    row22_.clear(), col22_.clear(), idx22_.clear();
+    for (int j = n1_; j < n; ++j)
+        for (int q = colStart[j]; q < colStart[j + 1]; ++q) {
+            const int i = rowIndex[q];
+            if (i < n1_)
+                stored[i] = 0;
+            else
+                row22_.push_back(i - n1_), col22_.push_back(j - n1_), idx22_.push_back(q);
+        }
+    const std::vector<int>& parent = sparse_.etree();
     rows_.clear();
     for (int i = 0; i < n1_; ++i)
         if (stored[i] >= 0) {
@@ -43,52 +38,51 @@ void BlockLdl::analyse(int n, const std::vector<int>& colStart, const std::vecto
             rows_.push_back(i);
             if (parent[i] >= 0) stored[parent[i]] = 0;
         }
-    for (int& i : row12_) i = stored[i];
-    // L(r, i) ≠ 0 makes r an ancestor of i, so the targets of a stored row's column are stored too.
+    // The dependencies of the rows of W by target row (pull order): L(r, i) ≠ 0 makes r an ancestor
+    // of i, so the targets of a stored row's column are stored too; each target's sources ascending,
+    // as the column-by-column order visits them.
     const std::vector<int>& Lp = sparse_.colStart();
     const std::vector<int>& Li = sparse_.rowIndex();
-    lStart_.assign(1, 0);
-    lTarget_.clear();
-    for (int i : rows_) {
-        for (int q = Lp[i]; q < Lp[i + 1]; ++q) {
-            CV_Assert(stored[Li[q]] >= 0);
-            lTarget_.push_back(stored[Li[q]]);
-        }
-        lStart_.push_back(static_cast<int>(lTarget_.size()));
-    }
-    // The same dependencies by target row (pull order), ascending in the source row as the
-    // column-by-column order visits them; and K₁₂ by stored row.
     const int R = static_cast<int>(rows_.size());
     pullStart_.assign(R + 1, 0);
-    for (int t : lTarget_) pullStart_[t + 1]++;
+    for (int i : rows_)
+        for (int q = Lp[i]; q < Lp[i + 1]; ++q) {
+            CV_Assert(stored[Li[q]] >= 0);
+            pullStart_[stored[Li[q]] + 1]++;
+        }
     for (int r = 0; r < R; ++r) pullStart_[r + 1] += pullStart_[r];
-    pullRow_.resize(lTarget_.size());
-    pullIdx_.resize(lTarget_.size());
+    pullRow_.resize(pullStart_[R]);
+    pullIdx_.resize(pullStart_[R]);
     {
         std::vector<int> next(pullStart_.begin(), pullStart_.end() - 1);
         for (int k = 0; k < R; ++k)
-            for (int q = lStart_[k]; q < lStart_[k + 1]; ++q) {
-                const int at = next[lTarget_[q]]++;
+            for (int q = Lp[rows_[k]]; q < Lp[rows_[k] + 1]; ++q) {
+                const int at = next[stored[Li[q]]]++;
                 pullRow_[at] = k;
-                pullIdx_[at] = Lp[rows_[k]] + (q - lStart_[k]);
+                pullIdx_[at] = q;
             }
     }
+    // K₁₂ by stored row, each row's entries in column order.
     k12Start_.assign(R + 1, 0);
-    for (int r : row12_) k12Start_[r + 1]++;
+    for (int q = colStart[n1_]; q < colStart[n]; ++q)
+        if (rowIndex[q] < n1_) k12Start_[stored[rowIndex[q]] + 1]++;
     for (int r = 0; r < R; ++r) k12Start_[r + 1] += k12Start_[r];
-    k12Col_.resize(row12_.size());
-    k12Idx_.resize(row12_.size());
+    k12Col_.resize(k12Start_[R]);
+    k12Idx_.resize(k12Start_[R]);
     {
         std::vector<int> next(k12Start_.begin(), k12Start_.end() - 1);
-        for (size_t q = 0; q < row12_.size(); ++q) {
-            const int at = next[row12_[q]]++;
-            k12Col_[at] = col12_[q];
-            k12Idx_[at] = idx12_[q];
-        }
+        for (int j = n1_; j < n; ++j)
+            for (int q = colStart[j]; q < colStart[j + 1]; ++q)
+                if (rowIndex[q] < n1_) {
+                    const int at = next[stored[rowIndex[q]]]++;
+                    k12Col_[at] = j - n1_;
+                    k12Idx_[at] = q;
+                }
     }
-    W_.setZero(rows_.size(), s_);
-    K12_.setZero(rows_.size(), s_);
-    dinvRows_.assign(rows_.size(), 0.0);
+    // Sized only: setCoupling() writes all of K₁₂, factor() all of W.
+    W_.resize(R, s_);
+    K12_.resize(R, s_);
+    dinvRows_.assign(R, 0.0);
     S_.setZero(s_, s_);
     D2inv_.setZero(s_);
     t2_.assign(s_, 0.0);

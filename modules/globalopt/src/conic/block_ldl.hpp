@@ -59,10 +59,8 @@ private:
 
     int n_ = 0, s_ = 0, n1_ = 0;
     SparseLdl sparse_;
-    std::vector<int> row12_, col12_, idx12_;      // K₁₂ entries: (stored row of W, column in block 2, Kx index)
     std::vector<int> row22_, col22_, idx22_;      // K₂₂ upper entries
     std::vector<int> rows_;                       // the rows of W that are stored, ascending
-    std::vector<int> lStart_, lTarget_;           // per stored row i: the stored rows of L(:, i)'s entries
     std::vector<int> pullStart_, pullRow_, pullIdx_;  // per stored row r: the stored rows k < r with
                                                       // L(r, k) ≠ 0, ascending, and the Lx index of L(r, k)
     std::vector<int> k12Start_, k12Col_, k12Idx_;     // K₁₂ entries grouped by stored row: column, Kx index
