@@ -62,23 +62,14 @@ void BlockLdl::analyse(int n, const std::vector<int>& colStart, const std::vecto
                 pullIdx_[at] = q;
             }
     }
-    // K₁₂ by stored row, each row's entries in column order.
-    k12Start_.assign(R + 1, 0);
-    for (int q = colStart[n1_]; q < colStart[n]; ++q)
-        if (rowIndex[q] < n1_) k12Start_[stored[rowIndex[q]] + 1]++;
-    for (int r = 0; r < R; ++r) k12Start_[r + 1] += k12Start_[r];
-    k12Col_.resize(k12Start_[R]);
-    k12Idx_.resize(k12Start_[R]);
-    {
-        std::vector<int> next(k12Start_.begin(), k12Start_.end() - 1);
-        for (int j = n1_; j < n; ++j)
-            for (int q = colStart[j]; q < colStart[j + 1]; ++q)
-                if (rowIndex[q] < n1_) {
-                    const int at = next[stored[rowIndex[q]]]++;
-                    k12Col_[at] = j - n1_;
-                    k12Idx_[at] = q;
-                }
-    }
+    // Where each entry of the last s columns goes in the dense K₁₂.
+    k12First_ = colStart[n1_];
+    k12Pos_.resize(colStart[n] - k12First_);
+    for (int j = n1_; j < n; ++j)
+        for (int q = colStart[j]; q < colStart[j + 1]; ++q) {
+            const int i = rowIndex[q];
+            k12Pos_[q - k12First_] = i < n1_ ? stored[i] * s_ + (j - n1_) : -1;
+        }
     // Sized only: setCoupling() writes all of K₁₂, factor() all of W.
     W_.resize(R, s_);
     K12_.resize(R, s_);
@@ -92,10 +83,11 @@ void BlockLdl::analyse(int n, const std::vector<int>& colStart, const std::vecto
 void BlockLdl::setCoupling(const std::vector<double>& Kx) {
     // Nearly every stored row of K₁₂ is full in the arrow shapes (a term's rows touch all the shared
     // unknowns), so the dense rows cost no more than the sparse entries, and W's rows start as a copy.
-    const int R = static_cast<int>(rows_.size());
     K12_.setZero();
-    for (int r = 0; r < R; ++r)
-        for (int q = k12Start_[r]; q < k12Start_[r + 1]; ++q) K12_(r, k12Col_[q]) = Kx[k12Idx_[q]];
+    double* K12 = K12_.data();
+    const double* v = Kx.data() + k12First_;
+    for (size_t q = 0; q < k12Pos_.size(); ++q)
+        if (k12Pos_[q] >= 0) K12[k12Pos_[q]] = v[q];
 }
 
 int BlockLdl::nonzerosL() const {

@@ -63,7 +63,8 @@ private:
     std::vector<int> rows_;                       // the rows of W that are stored, ascending
     std::vector<int> pullStart_, pullRow_, pullIdx_;  // per stored row r: the stored rows k < r with
                                                       // L(r, k) ≠ 0, ascending, and the Lx index of L(r, k)
-    std::vector<int> k12Start_, k12Col_, k12Idx_;     // K₁₂ entries grouped by stored row: column, Kx index
+    int k12First_ = 0;                            // Kx index of the first entry of the last s columns
+    std::vector<int> k12Pos_;                     // per entry from there on: its index in K12_, −1 if in K₂₂
     using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
     RowMatrix W_;                                 // the stored rows of W, |rows_|×s
     RowMatrix K12_;                               // K₁₂ at the stored rows, dense (zeros included)

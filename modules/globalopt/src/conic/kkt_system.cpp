@@ -283,40 +283,48 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     const int* Gp = G.outerIndexPtr();
     const int* Gi = G.innerIndexPtr();
 
-    // The entries of the upper triangle in the original order, which is also the order of their
-    // slots: x diagonal, A, G, y diagonal, orthant diagonal, each SOC block row by row.
-    // forEachEntry(f) calls f(row, col) for each; the passes below enumerate them again rather than
-    // store them.
-    auto forEachEntry = [&](auto&& f) {
-        for (int j = 0; j < n_; ++j) f(j, j);
-        for (int j = 0; j < n_; ++j)
-            for (int k = Ap[j]; k < Ap[j + 1]; ++k) f(j, yo + Ai[k]);
-        for (int j = 0; j < n_; ++j)
-            for (int k = Gp[j]; k < Gp[j + 1]; ++k) f(j, zo + Gi[k]);
-        for (int i = 0; i < p_; ++i) f(yo + i, yo + i);
-        for (int i = 0; i < cones.nonneg(); ++i) f(zo + i, zo + i);
-        for (int k = 0; k < cones.numSoc(); ++k) {
-            const int o = zo + cones.socStart(k), d = cones.socSize(k);
-            for (int a = 0; a < d; ++a)
-                for (int b = a; b < d; ++b) f(o + a, o + b);
-        }
-    };
+    // The entries of the upper triangle in the original order: x diagonal, A, G, y diagonal, orthant
+    // diagonal, each SOC block row by row. forEachEntry(f) calls f(row, col, slot) for each, slot the
+    // entry's element of posDiagX_, posA_, …, which receives its position in Kx_; the passes below
+    // enumerate the entries again rather than store them.
     const int numA = static_cast<int>(A.nonZeros()), numG = static_cast<int>(G.nonZeros());
+    posDiagX_.resize(n_);
+    posA_.resize(numA);
+    posG_.resize(numG);
+    posDiagY_.resize(p_);
+    posOrth_.resize(cones.nonneg());
+    posSoc_.resize(cones.numSoc());
     int numEntries = n_ + numA + numG + p_ + cones.nonneg();
-    int maxSoc = 0;
+    size_t maxSoc = 0;
     for (int k = 0; k < cones.numSoc(); ++k) {
         const int d = cones.socSize(k);
+        posSoc_[k].resize(d * (d + 1) / 2);
         numEntries += d * (d + 1) / 2;
-        maxSoc = std::max(maxSoc, d * (d + 1) / 2);
+        maxSoc = std::max(maxSoc, posSoc_[k].size());
     }
     socW2_.assign(maxSoc, 0.0);
+    auto forEachEntry = [&](auto&& f) {
+        for (int j = 0; j < n_; ++j) f(j, j, posDiagX_[j]);
+        for (int j = 0; j < n_; ++j)
+            for (int k = Ap[j]; k < Ap[j + 1]; ++k) f(j, yo + Ai[k], posA_[k]);
+        for (int j = 0; j < n_; ++j)
+            for (int k = Gp[j]; k < Gp[j + 1]; ++k) f(j, zo + Gi[k], posG_[k]);
+        for (int i = 0; i < p_; ++i) f(yo + i, yo + i, posDiagY_[i]);
+        for (int i = 0; i < cones.nonneg(); ++i) f(zo + i, zo + i, posOrth_[i]);
+        for (int k = 0; k < cones.numSoc(); ++k) {
+            const int o = zo + cones.socStart(k), d = cones.socSize(k);
+            int* slot = posSoc_[k].data();
+            for (int a = 0; a < d; ++a)
+                for (int b = a; b < d; ++b) f(o + a, o + b, *slot++);
+        }
+    };
 
     // Minimum-degree order of the full symmetric pattern (Eigen's AMD; P.indices()[new] = old),
     // or the arrow order if its factor is smaller.
     // The symmetric pattern (both triangles) by counting: every KKT position is one entry.
     Graph pat;
     pat.start.assign(dim_ + 1, 0);
-    forEachEntry([&](int r, int c) {
+    forEachEntry([&](int r, int c, int&) {
         pat.start[c + 1]++;
         if (r != c) pat.start[r + 1]++;
     });
@@ -324,27 +332,24 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     pat.index.resize(pat.start[dim_]);
     {
         std::vector<int> next(pat.start.begin(), pat.start.end() - 1);
-        forEachEntry([&](int r, int c) {
+        forEachEntry([&](int r, int c, int&) {
             pat.index[next[c]++] = r;
             if (r != c) pat.index[next[r]++] = c;
         });
     }
     // Upper-triangle CSC of the permuted pattern by a counting sort on the column (rows within a
-    // column need no order for the up-looking factorisation). slotOf[k] = position of entry k.
+    // column need no order for the up-looking factorisation); writes each entry's slot.
     // Returns the cost of factoring it.
-    std::vector<int> slotOf(numEntries);
     auto buildPattern = [&](const std::vector<int>& perm, bool cost) {
         Kp_.assign(dim_ + 1, 0);
-        forEachEntry([&](int r, int c) { Kp_[std::max(perm[r], perm[c]) + 1]++; });
+        forEachEntry([&](int r, int c, int&) { Kp_[std::max(perm[r], perm[c]) + 1]++; });
         for (int j = 0; j < dim_; ++j) Kp_[j + 1] += Kp_[j];
         std::vector<int> next(Kp_.begin(), Kp_.end() - 1);
         Ki_.resize(numEntries);
-        int k = 0;
-        forEachEntry([&](int r, int c) {
+        forEachEntry([&](int r, int c, int& slot) {
             const int i = perm[r], j = perm[c];
-            const int q = next[std::max(i, j)]++;
-            Ki_[q] = std::min(i, j);
-            slotOf[k++] = q;
+            slot = next[std::max(i, j)]++;
+            Ki_[slot] = std::min(i, j);
         });
         return cost ? SparseLdl::factorCost(dim_, Kp_, Ki_) : 0.0;
     };
@@ -402,20 +407,8 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
             }
         }
     }
+    pat = Graph();  // released: the factor's storage, allocated from here on, can reuse it
     ldl_.analyse(dim_, Kp_, Ki_, trailing);
-    // slotOf lists the positions in the order of the slots (forEachEntry's).
-    const int* slot = slotOf.data();
-    auto take = [&](std::vector<int>& pos, int count) {
-        pos.assign(slot, slot + count);
-        slot += count;
-    };
-    take(posDiagX_, n_);
-    take(posA_, numA);
-    take(posG_, numG);
-    take(posDiagY_, p_);
-    take(posOrth_, cones.nonneg());
-    posSoc_.resize(cones.numSoc());
-    for (int k = 0; k < cones.numSoc(); ++k) take(posSoc_[k], cones.socSize(k) * (cones.socSize(k) + 1) / 2);
 
     Kx_.assign(numEntries, 0.0);
     sign_.assign(dim_, -1);

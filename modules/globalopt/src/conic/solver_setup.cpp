@@ -23,7 +23,8 @@ void Solver::Impl::setupInternal() {
     prob.A.makeCompressed();
     rotStarts = rotatedBlockStarts(prob.cones);
     A = prob.A;
-    G = mapRotatedMatrix(prob.G, rotStarts);
+    SparseMatrix mapped = mapRotatedMatrix(prob.G, rotStarts);
+    G.swap(mapped);  // assigning would copy it (Eigen's sparse matrices have no move assignment)
     G.makeCompressed();
     std::vector<int> socSizes = prob.cones.soc;
     socSizes.insert(socSizes.end(), prob.cones.rsoc.begin(), prob.cones.rsoc.end());
