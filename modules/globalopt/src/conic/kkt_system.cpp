@@ -407,7 +407,6 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
             }
         }
     }
-    pat = Graph();  // released: the factor's storage, allocated from here on, can reuse it
     ldl_.analyse(dim_, Kp_, Ki_, trailing);
 
     Kx_.assign(numEntries, 0.0);
