@@ -119,7 +119,6 @@ std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
     std::vector<char> seen(N, 0);
     Mask orig[kMaxComp], adj[kMaxComp];
     int waiting[kMaxComp];
-    char boundary[kMaxComp];
     int next = 0, numComp = 0;
     for (int s0 = 0; s0 < N; ++s0) {
         if (shared[s0] || seen[s0]) continue;
@@ -144,17 +143,17 @@ std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
         std::sort(nodes.begin(), nodes.end());
         const int c = static_cast<int>(nodes.size());
         for (int a = 0; a < c; ++a) local[nodes[a]] = a;
+        Mask boundary = 0, ready = 0;  // the nodes adjacent to the shared block, the nodes that may go
         for (int a = 0; a < c; ++a) {
             const int v = nodes[a];
             Mask m = 0;
-            boundary[a] = 0;
             int count = 0;
             const int tv = type(v);
             for (int k = Pp[v]; k < Pp[v + 1]; ++k) {
                 const int w = Pi[k];
                 if (w == v) continue;
                 if (shared[w]) {
-                    boundary[a] = 1;
+                    boundary |= Mask(1) << a;
                 } else {
                     m |= Mask(1) << local[w];
                 }
@@ -165,24 +164,27 @@ std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
             }
             orig[a] = adj[a] = m;
             waiting[a] = tv == 1 ? std::min(count, 1) : (tv == 2 ? count : 0);
+            if (waiting[a] == 0) ready |= Mask(1) << a;
         }
         Mask remaining = c == 64 ? ~Mask(0) : (Mask(1) << c) - 1;
         for (int step = 0; step < c; ++step) {
-            int best = -1;
-            long bestKey = 0;
-            for (Mask r = remaining; r; r &= r - 1) {
+            // the node that may go with the fewest remaining neighbours, off the boundary if any
+            // is, the first on ties
+            const Mask candidates = remaining & ready;
+            if (!candidates) return {};  // stuck: leave it to the general order
+            const Mask pool = candidates & ~boundary ? candidates & ~boundary : candidates;
+            int best = -1, bestDegree = 0;
+            for (Mask r = pool; r; r &= r - 1) {
                 const int a = __builtin_ctzll(r);
-                if (waiting[a] > 0) continue;
-                const long key = (long(boundary[a]) << 40) | (long(__builtin_popcountll(adj[a] & remaining)) << 20) | a;
-                if (best < 0 || key < bestKey) best = a, bestKey = key;
+                const int degree = __builtin_popcountll(adj[a] & remaining);
+                if (best < 0 || degree < bestDegree) best = a, bestDegree = degree;
             }
-            if (best < 0) return {};  // stuck: leave it to the general order
             const Mask nb = adj[best] & remaining & ~(Mask(1) << best);
             for (Mask r = nb; r; r &= r - 1) {
                 const int u = __builtin_ctzll(r);
                 adj[u] |= nb & ~(Mask(1) << u);
-                if (boundary[best]) boundary[u] = 1;
             }
+            if (boundary >> best & 1) boundary |= nb;
             remaining &= ~(Mask(1) << best);
             perm[nodes[best]] = next++;
             const int tb = type(nodes[best]);
@@ -190,7 +192,7 @@ std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
             if (unlocks > 0)
                 for (Mask r = orig[best]; r; r &= r - 1) {
                     const int u = __builtin_ctzll(r);
-                    if (type(nodes[u]) == unlocks && waiting[u] > 0) --waiting[u];
+                    if (type(nodes[u]) == unlocks && waiting[u] > 0 && --waiting[u] == 0) ready |= Mask(1) << u;
                 }
         }
     }
