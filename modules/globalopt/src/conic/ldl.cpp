@@ -39,32 +39,33 @@ void SparseLdl::analyse(int n, const int* colStart, const int* rowIndex) {
     Kp_.assign(colStart, colStart + n + 1);
     Ki_.assign(rowIndex, rowIndex + colStart[n]);
     etree_.assign(n, -1);
-    Lnz_.assign(n, 0);
-    iwork_.assign(n, 0);
-    // Elimination tree and column counts of L (QDLDL_etree).
+    Lp_.assign(n + 1, 0);
+    // Scratch of the analysis, one allocation: per column a visited mark (then the next free
+    // position of its column of L), the pattern of the current row, an etree path, a flag.
+    std::vector<int> scratch(4 * static_cast<size_t>(n), 0);
+    int* next = scratch.data();
+    int* yIdx = next + n;
+    int* path = yIdx + n;
+    int* inRow = path + n;
+    // Elimination tree and column counts of L (QDLDL_etree), the counts in Lp_[i + 1].
     for (int j = 0; j < n; ++j) {
-        iwork_[j] = j;
+        next[j] = j;
         for (int p = Kp_[j]; p < Kp_[j + 1]; ++p) {
             int i = Ki_[p];
             CV_Assert(i <= j);
-            while (iwork_[i] != j) {
+            while (next[i] != j) {
                 if (etree_[i] == -1) etree_[i] = j;
-                Lnz_[i]++;
-                iwork_[i] = j;
+                Lp_[i + 1]++;
+                next[i] = j;
                 i = etree_[i];
             }
         }
     }
-    Lp_.assign(n + 1, 0);
-    for (int i = 0; i < n; ++i) Lp_[i + 1] = Lp_[i] + Lnz_[i];
+    for (int i = 0; i < n; ++i) Lp_[i + 1] += Lp_[i];
     Li_.assign(Lp_[n], 0);
     Lx_.assign(Lp_[n], 0.0);
     D_.assign(n, 0.0);
     Dinv_.assign(n, 0.0);
-    next_.assign(n, 0);
-    yIdx_.assign(n, 0);
-    elimBuffer_.assign(n, 0);
-    yMarker_.assign(n, 0);
     yVals_.assign(n, 0.0);
 
     // The elimination schedule: row k of L needs the columns of its pattern in topological order
@@ -75,28 +76,28 @@ void SparseLdl::analyse(int n, const int* colStart, const int* rowIndex) {
     schedCol_.resize(Lp_[n]);
     schedPos_.resize(Lp_[n]);
     int step = 0;
-    for (int i = 0; i < n; ++i) next_[i] = Lp_[i];
+    for (int i = 0; i < n; ++i) next[i] = Lp_[i];
     for (int k = 0; k < n; ++k) {
         int nnzY = 0;
         for (int p = Kp_[k]; p < Kp_[k + 1]; ++p) {
             const int bidx = Ki_[p];
-            if (bidx == k || yMarker_[bidx]) continue;
+            if (bidx == k || inRow[bidx]) continue;
             int nnzE = 0;
             int nextIdx = bidx;
-            while (nextIdx != -1 && nextIdx < k && !yMarker_[nextIdx]) {
-                yMarker_[nextIdx] = 1;
-                elimBuffer_[nnzE++] = nextIdx;
+            while (nextIdx != -1 && nextIdx < k && !inRow[nextIdx]) {
+                inRow[nextIdx] = 1;
+                path[nnzE++] = nextIdx;
                 nextIdx = etree_[nextIdx];
             }
-            while (nnzE) yIdx_[nnzY++] = elimBuffer_[--nnzE];
+            while (nnzE) yIdx[nnzY++] = path[--nnzE];
         }
         for (int i = nnzY - 1; i >= 0; --i) {
-            const int cidx = yIdx_[i];
-            const int pos = next_[cidx]++;
+            const int cidx = yIdx[i];
+            const int pos = next[cidx]++;
             Li_[pos] = k;
             schedCol_[step] = cidx;
             schedPos_[step++] = pos;
-            yMarker_[cidx] = 0;
+            inRow[cidx] = 0;
         }
         schedStart_[k + 1] = step;
     }

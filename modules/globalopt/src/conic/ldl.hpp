@@ -57,14 +57,11 @@ public:
 private:
     int n_ = 0;
     std::vector<int> Kp_, Ki_;        // pattern of the input
-    std::vector<int> etree_, Lnz_, Lp_, Li_;
+    std::vector<int> etree_, Lp_, Li_;
     std::vector<double> Lx_, D_, Dinv_;
     std::vector<double> savedLx_, savedD_, savedDinv_;  // the factor set aside by saveFactor()
-    // workspaces of factor()
-    std::vector<int> iwork_, next_, yIdx_, elimBuffer_;
-    std::vector<char> yMarker_;
     std::vector<int> schedStart_, schedCol_, schedPos_, diagPos_;  // the recorded elimination schedule
-    std::vector<double> yVals_;
+    std::vector<double> yVals_;                                    // workspace of factor()
 };
 
 }  // namespace conic
