@@ -30,6 +30,10 @@ target_compile_options(opencv_globalopt PRIVATE
     # GCC 12 with AVX-512 (-march=native) warns falsely inside Eigen's kernels (reported at
     # avx512fintrin.h, so no per-file pragma placement is reliable): silenced once, here.
     $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+# The Ruiz sweeps' square roots (equilibration.cpp) vectorise only when std::sqrt need not set
+# errno; their arguments are never negative, and the roots are the same correctly rounded ones.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/conic/equilibration.cpp PROPERTIES
+    COMPILE_OPTIONS $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
 
 # Tests, the binding and the samples reach the internal layers (conic, bnb, ...) through this.
 add_library(opencv_globalopt_internal INTERFACE)

@@ -50,6 +50,19 @@ void norms(const SparseMatrix& M, const Vector& E, const Vector& D, Vector& col,
     }
 }
 
+/// scale ← clamp(scale / √norm) where norm > 0 (an empty row or column keeps its scale). Written
+/// without a branch, every entry's quotient computed and the kept ones selected, so that the
+/// compiler vectorises the square roots and divisions (built with -fno-math-errno, see
+/// CMakeLists.txt): they were most of the sweep's time, one at a time on the divider.
+void rescale(Vector& scale, const Vector& norm) {
+    double* sc = scale.data();
+    const double* nr = norm.data();
+    for (Eigen::Index i = 0; i < scale.size(); ++i) {
+        const double v = clampScale(sc[i] / std::sqrt(nr[i]));
+        sc[i] = nr[i] > 0 ? v : sc[i];
+    }
+}
+
 }  // namespace
 
 void Equilibration::compute(const SparseMatrix& A, const SparseMatrix& G, const Vector& c, const ConeSet& cones,
@@ -66,12 +79,9 @@ void Equilibration::compute(const SparseMatrix& A, const SparseMatrix& G, const 
         rowG.setZero();
         norms(A, EA, D, col, rowA);
         norms(G, EG, D, col, rowG);
-        for (Eigen::Index j = 0; j < n; ++j)
-            if (col[j] > 0) D[j] = clampScale(D[j] / std::sqrt(col[j]));
-        for (Eigen::Index i = 0; i < rowA.size(); ++i)
-            if (rowA[i] > 0) EA[i] = clampScale(EA[i] / std::sqrt(rowA[i]));
-        for (Eigen::Index i = 0; i < rowG.size(); ++i)
-            if (rowG[i] > 0) EG[i] = clampScale(EG[i] / std::sqrt(rowG[i]));
+        rescale(D, col);
+        rescale(EA, rowA);
+        rescale(EG, rowG);
         // one factor per second-order cone (its mean), so that the cone is preserved
         for (int k = 0; k < cones.numSoc(); ++k) {
             const int o = cones.socStart(k), d = cones.socSize(k);
