@@ -22,6 +22,7 @@ void BlockLdl::analyse(int n, const std::vector<int>& colStart, const std::vecto
     // after its child, so one ascending pass closes the set).
     std::vector<int> stored(n1_, -1);
     row22_.clear(), col22_.clear(), idx22_.clear();
+    for (std::vector<int>* v : {&row22_, &col22_, &idx22_}) v->reserve(s_ * (s_ + 1) / 2);
     for (int j = n1_; j < n; ++j)
         for (int q = colStart[j]; q < colStart[j + 1]; ++q) {
             const int i = rowIndex[q];
@@ -32,6 +33,7 @@ void BlockLdl::analyse(int n, const std::vector<int>& colStart, const std::vecto
         }
     const std::vector<int>& parent = sparse_.etree();
     rows_.clear();
+    rows_.reserve(n1_);
     for (int i = 0; i < n1_; ++i)
         if (stored[i] >= 0) {
             stored[i] = static_cast<int>(rows_.size());

@@ -59,6 +59,8 @@ double lorentzDet(const double* a, int d) {
 
 ConeSet::ConeSet(int nonneg, const std::vector<int>& socSizes) : nonneg_(nonneg) {
     rows_ = nonneg;
+    socStart_.reserve(socSizes.size());
+    socSize_.reserve(socSizes.size());
     for (int d : socSizes) {
         socStart_.push_back(rows_);
         socSize_.push_back(d);

@@ -9,6 +9,7 @@ namespace conic {
 
 std::vector<int> rotatedBlockStarts(const Cones& cones) {
     std::vector<int> starts;
+    starts.reserve(cones.rsoc.size());
     int o = cones.nonneg;
     for (int d : cones.soc) o += d;
     for (int d : cones.rsoc) {
