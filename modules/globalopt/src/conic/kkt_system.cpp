@@ -295,15 +295,15 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     posG_.resize(numG);
     posDiagY_.resize(p_);
     posOrth_.resize(cones.nonneg());
-    posSoc_.resize(cones.numSoc());
     int numEntries = n_ + numA + numG + p_ + cones.nonneg();
-    size_t maxSoc = 0;
+    int numSocEntries = 0, maxSoc = 0;
     for (int k = 0; k < cones.numSoc(); ++k) {
         const int d = cones.socSize(k);
-        posSoc_[k].resize(d * (d + 1) / 2);
-        numEntries += d * (d + 1) / 2;
-        maxSoc = std::max(maxSoc, posSoc_[k].size());
+        numSocEntries += d * (d + 1) / 2;
+        maxSoc = std::max(maxSoc, d * (d + 1) / 2);
     }
+    numEntries += numSocEntries;
+    posSoc_.resize(numSocEntries);
     socW2_.assign(maxSoc, 0.0);
     auto forEachEntry = [&](auto&& f) {
         for (int j = 0; j < n_; ++j) f(j, j, posDiagX_[j]);
@@ -313,9 +313,9 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
             for (int k = Gp[j]; k < Gp[j + 1]; ++k) f(j, zo + Gi[k], posG_[k]);
         for (int i = 0; i < p_; ++i) f(yo + i, yo + i, posDiagY_[i]);
         for (int i = 0; i < cones.nonneg(); ++i) f(zo + i, zo + i, posOrth_[i]);
+        int* slot = posSoc_.data();
         for (int k = 0; k < cones.numSoc(); ++k) {
             const int o = zo + cones.socStart(k), d = cones.socSize(k);
-            int* slot = posSoc_[k].data();
             for (int a = 0; a < d; ++a)
                 for (int b = a; b < d; ++b) f(o + a, o + b, *slot++);
         }
@@ -444,23 +444,24 @@ void KktSystem::writeStaticReg() {
 void KktSystem::writeScaling(const ConeSet& cones) {
     writeStaticReg();
     for (int i = 0; i < cones.nonneg(); ++i) Kx_[posOrth_[i]] = -cones.orthantW2(i) - delta_;
+    const int* pos = posSoc_.data();
     for (int k = 0; k < cones.numSoc(); ++k) {
         cones.socW2Upper(k, socW2_.data());
         const int d = cones.socSize(k);
         int q = 0;
         for (int a = 0; a < d; ++a)
-            for (int b = a; b < d; ++b, ++q) Kx_[posSoc_[k][q]] = -socW2_[q] - (a == b ? delta_ : 0.0);
+            for (int b = a; b < d; ++b, ++q) Kx_[*pos++] = -socW2_[q] - (a == b ? delta_ : 0.0);
     }
 }
 
 void KktSystem::writeIdentity() {
     writeStaticReg();
     for (int i = 0; i < cones_->nonneg(); ++i) Kx_[posOrth_[i]] = -1 - delta_;
+    const int* pos = posSoc_.data();
     for (int k = 0; k < cones_->numSoc(); ++k) {
         const int d = cones_->socSize(k);
-        int q = 0;
         for (int a = 0; a < d; ++a)
-            for (int b = a; b < d; ++b, ++q) Kx_[posSoc_[k][q]] = (a == b ? -1 - delta_ : 0.0);
+            for (int b = a; b < d; ++b) Kx_[*pos++] = (a == b ? -1 - delta_ : 0.0);
     }
 }
 
