@@ -120,60 +120,41 @@ PolishResult polishIpopt(const bnb::FractionalProgram& p, const Eigen::VectorXd&
     }
 
     std::vector<double> bounds;
-    for (const bnb::Term& t : p.terms)
+    double sq = 0;
+    int count = 0;
+    for (const bnb::Term& t : p.terms) {
         if (!t.convex)
             bounds.push_back(options.minDenominator * (1 + std::abs(bnb::denominator(t, x0))));
-    // L2_L1 is solved smoothed, Σ√(‖e‖² + ε²), ε = factor·(rms residual at the start).
-    auto smoothing = [&](const Eigen::VectorXd& at, double factor) {
-        if (p.norm != bnb::Norm::L2_L1) return 0.0;
-        double sq = 0;
-        int count = 0;
-        for (const bnb::Term& t : p.terms) {
-            const Eigen::VectorXd e = bnb::numerator(t, at);
-            sq += e.squaredNorm();
-            count += static_cast<int>(e.size());
-        }
-        return factor * std::sqrt(sq / count);
-    };
-
-    // One Ipopt solve from `start`. Its last iterate is judged by the true cost, whatever the status:
-    // a point that is finite, in front of every camera and strictly better than the best so far is an
-    // improvement; anything else keeps that. (Failures such as restoration failure or evaluation errors
-    // leave Ipopt's last iterate, which this check accepts only if it really is better.)
-    ThreadIpopt& ip = threadIpopt();
-    auto run = [&](const Eigen::VectorXd& start, double epsilon) {
-        Eigen::VectorXd x;
-        Ipopt::ApplicationReturnStatus s;
-        {
-            std::lock_guard<std::mutex> lock(ipoptMutex());
-            if (!ip.ok)
-                return Ipopt::Invalid_Option;
-            Ipopt::OptionsList& opt = *ip.app->Options();
-            opt.SetIntegerValue("max_iter", options.maxIterations);
-            opt.SetNumericValue("tol", options.tolerance);
-            ip.nlp->reset(p, start, bounds, epsilon);
-            s = ip.app->OptimizeTNLP(ip.nlp);
-            Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = ip.app->Statistics();
-            result.iterations += IsValid(stats) ? stats->IterationCount() : 0;
-            x = ip.nlp->solution();
-        }
-        acceptIfBetter(p, x, result);
-        return s;
-    };
-    auto converged = [](Ipopt::ApplicationReturnStatus s) {
-        return s == Ipopt::Solve_Succeeded || s == Ipopt::Solved_To_Acceptable_Level;
-    };
-    Ipopt::ApplicationReturnStatus s = run(x0, smoothing(x0, 1e-6));
-    if (p.norm == bnb::Norm::L2_L1 && !converged(s) && s != Ipopt::Invalid_Option) {
-        // Near a vanishing residual ε = 1e-6·rms makes the smoothed cost's curvature 10⁶× its scale,
-        // and Ipopt can end in restoration failure or a vanishing search direction short of the
-        // minimum (one dinosaur point ended 1.3e-5 relative above it): then again by continuation,
-        // first with a 1000× larger ε, then with the small one from there.
-        const Eigen::VectorXd best = result.x;
-        if (converged(run(best, smoothing(best, 1e-3))) || result.x != best)
-            s = run(result.x, smoothing(result.x, 1e-6));
+        const Eigen::VectorXd e = bnb::numerator(t, x0);
+        sq += e.squaredNorm();
+        count += static_cast<int>(e.size());
     }
-    result.status = static_cast<int>(s);
+    const double epsilon = p.norm == bnb::Norm::L2_L1 ? 1e-6 * std::sqrt(sq / count) : 0.0;
+
+    ThreadIpopt& ip = threadIpopt();
+    Eigen::VectorXd x;
+    {
+        std::lock_guard<std::mutex> lock(ipoptMutex());
+        if (!ip.ok) {
+            result.status = Ipopt::Invalid_Option;
+            return finish();
+        }
+        Ipopt::OptionsList& opt = *ip.app->Options();
+        opt.SetIntegerValue("max_iter", options.maxIterations);
+        opt.SetNumericValue("tol", options.tolerance);
+        ip.nlp->reset(p, x0, bounds, epsilon);
+        const Ipopt::ApplicationReturnStatus s = ip.app->OptimizeTNLP(ip.nlp);
+        result.status = static_cast<int>(s);
+        Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = ip.app->Statistics();
+        result.iterations = IsValid(stats) ? stats->IterationCount() : 0;
+        x = ip.nlp->solution();
+    }
+
+    // Judge Ipopt's last iterate by the true cost, whatever the status: a point that is finite, in front
+    // of every camera and strictly better than x0 is an improvement; anything else falls back to x0.
+    // (Failures such as restoration failure or evaluation errors leave Ipopt's last iterate, which this
+    // check accepts only if it really is better.)
+    acceptIfBetter(p, x, result);
     return finish();
 }
 
