@@ -61,12 +61,6 @@ std::vector<int> arrowOrder(const Graph& pat, int n,
         ++numComp;
     }
     if (numComp < 2) return {};
-    // components keyed by the earliest base position of their nodes; shared nodes after all of them
-    std::vector<int> firstPos(numComp, N);
-    for (int v = 0; v < N; ++v)
-        if (!shared[v]) firstPos[comp[v]] = std::min(firstPos[comp[v]], base[v]);
-    std::vector<int> nodes(N);
-    std::iota(nodes.begin(), nodes.end(), 0);
     // within a component, the nodes adjacent to the shared block go last (they carry its Schur
     // complement update; eliminating them early spreads the shared columns over the term)
     std::vector<char> boundary(N, 0);
@@ -74,14 +68,20 @@ std::vector<int> arrowOrder(const Graph& pat, int n,
         if (!shared[v])
             for (int k = pat.start[v]; k < pat.start[v + 1]; ++k)
                 if (shared[pat.index[k]]) boundary[v] = 1;
-    std::sort(nodes.begin(), nodes.end(), [&](int a, int b) {
-        const long ka = shared[a] ? N : firstPos[comp[a]], kb = shared[b] ? N : firstPos[comp[b]];
-        if (ka != kb) return ka < kb;
-        if (boundary[a] != boundary[b]) return boundary[a] < boundary[b];
-        return base[a] < base[b];
-    });
+    // The order: components by the earliest base position of their nodes, each its inner nodes then
+    // its boundary nodes, the shared nodes after all of them; each group in base order. Buckets
+    // filled in base order give it without a sort (base is a permutation, so there are no ties).
+    std::vector<int> byBase(N), rank(numComp, -1);
+    for (int v = 0; v < N; ++v) byBase[base[v]] = v;
+    int numRanked = 0;
+    for (int v : byBase)
+        if (!shared[v] && rank[comp[v]] < 0) rank[comp[v]] = numRanked++;
+    auto bucket = [&](int v) { return shared[v] ? 2 * numComp : 2 * rank[comp[v]] + boundary[v]; };
+    std::vector<int> next(2 * numComp + 2, 0);
+    for (int v = 0; v < N; ++v) ++next[bucket(v) + 1];
+    for (size_t b = 1; b < next.size(); ++b) next[b] += next[b - 1];
     std::vector<int> perm(N);
-    for (int i = 0; i < N; ++i) perm[nodes[i]] = i;
+    for (int v : byBase) perm[v] = next[bucket(v)]++;
     return perm;
 }
 
