@@ -10,15 +10,13 @@ namespace conic {
 
 namespace {
 
-template <class Size>
-double dot(const double* a, const double* b, Size d) {
+double dot(const double* a, const double* b, int d) {
     double r = 0;
     for (int i = 0; i < d; ++i) r += a[i] * b[i];
     return r;
 }
 
-template <class Size>
-double norm(const double* a, Size d) { return std::sqrt(dot(a, a, d)); }
+double norm(const double* a, int d) { return std::sqrt(dot(a, a, d)); }
 
 double det(const double* a, int d) {
     const double n1 = norm(a + 1, d - 1);
@@ -31,7 +29,7 @@ double det(const double* a, int d) {
 double orthantStep(const double* u, const double* du, int rows, double alpha) {
     using namespace Eigen::internal;
     using Packet = packet_traits<double>::type;
-    constexpr int kWidth = unpacket_traits<Packet>::size;
+    constexpr int kWidth = packet_traits<double>::size;
     int i = 0;
     if (rows >= kWidth) {
         Packet acc = pset1<Packet>(alpha);
@@ -83,7 +81,6 @@ double socStep(const double* u, const double* du, double uDet, int d, double alp
 }  // namespace
 
 double lorentzDet(const double* a, int d) { return det(a, d); }
-
 
 ConeSet::ConeSet(int nonneg, const std::vector<int>& socSizes) : nonneg_(nonneg) {
     rows_ = nonneg;
@@ -259,17 +256,6 @@ double ConeSet::stepLength(const double* s, const double* ds, const double* z, c
         const int o = socStart_[k];
         alpha = std::min(alpha, socStep(s + o, ds + o, sDet_[k], socSize_[k], alpha));
         alpha = std::min(alpha, socStep(z + o, dz + o, zDet_[k], socSize_[k], alpha));
-    }
-    return std::max(0.0, alpha);
-}
-
-double ConeSet::stepLength1(const double* u, const double* du, double alphaMax) const {
-    double alpha = alphaMax;
-    for (int i = 0; i < nonneg_; ++i)
-        if (du[i] < 0) alpha = std::min(alpha, -u[i] / du[i]);
-    for (size_t k = 0; k < socStart_.size(); ++k) {
-        const int o = socStart_[k];
-        alpha = std::min(alpha, socStep(u + o, du + o, det(u + o, socSize_[k]), socSize_[k], alpha));
     }
     return std::max(0.0, alpha);
 }

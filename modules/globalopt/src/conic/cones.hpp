@@ -56,7 +56,6 @@ public:
     /// updateScaling (whose determinants it reuses).
     double stepLength(const double* s, const double* ds, const double* z, const double* dz,
                       double alphaMax) const;
-    double stepLength1(const double* u, const double* du, double alphaMax) const;
     /// True if u is in the interior of K (strictly).
     bool interior(const double* u) const;
 
