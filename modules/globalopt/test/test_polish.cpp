@@ -9,6 +9,7 @@
 #include "polish/fractional_nlp.hpp"
 #include "polish/gauss_newton.hpp"
 #include "polish/ipopt_polish.hpp"
+#include "polish/ray_search.hpp"
 
 #include <opencv2/core.hpp>
 
@@ -16,6 +17,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <thread>
 #include <vector>
@@ -290,6 +292,80 @@ TEST(Globalopt_Polish, NativeIrlsReachesIpoptsMinimumOnL1Norms) {
             EXPECT_TRUE(cheiral(tri.program, b.x));
             EXPECT_LE(b.cost, a.cost * (1 + 1e-5) + 1e-12) << "IRLS " << b.cost << " vs Ipopt " << a.cost;
         }
+}
+
+// The least cost on the rays of a two-view program, by a scan of each whole ray (20 001 depths over
+// ±50 around the point of the ray nearest the origin, the scene being within ~10) refined by golden
+// section around the best sample — independent of where a polish starts.
+double bestOnTheRays(const FractionalProgram& p) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const bnb::Term& t : p.terms) {
+        const Eigen::Vector3d dir = Eigen::Vector3d(t.E.row(0)).cross(Eigen::Vector3d(t.E.row(1))).normalized();
+        const Eigen::Vector3d base = t.E.transpose() * (t.E * t.E.transpose()).inverse() * (-t.e0);
+        auto at = [&](double s) { return bnb::cost(p, Eigen::VectorXd(base + s * dir)); };
+        const int n = 20000;
+        const double span = 50, step = 2 * span / n;
+        int kBest = 0;
+        double fBest = std::numeric_limits<double>::infinity();
+        for (int k = 0; k <= n; ++k) {
+            const double f = at(-span + step * k);
+            if (f < fBest) fBest = f, kBest = k;
+        }
+        double lo = -span + step * (kBest - 1), hi = -span + step * (kBest + 1);
+        const double phi = 0.5 * (std::sqrt(5.0) - 1);
+        for (int it = 0; it < 200; ++it) {
+            const double a = hi - phi * (hi - lo), b = lo + phi * (hi - lo);
+            if (at(a) < at(b))
+                hi = b;
+            else
+                lo = a;
+        }
+        best = std::min({best, fBest, at(0.5 * (lo + hi))});
+    }
+    return best;
+}
+
+// Two views under L2_L1 or L1_L1: the minimum is a kink on one of the rays (one view's residual
+// zero; the cost is a sum of two residual norms that move together along the epipolar geometry).
+// From where IRLS stops short, the ray search reaches the scan's minimum; IRLS alone does not (so
+// the test can tell).
+TEST(Globalopt_Polish, RaySearchReachesTheKinkOfTwoViews) {
+    TestRng rng;
+    int irlsShort = 0;
+    for (Norm norm : {Norm::L2_L1, Norm::L1_L1})
+        for (int trial = 0; trial < 20; ++trial) {
+            const Triangulation tri = randomTriangulation(rng, 2, norm);
+            const Eigen::VectorXd x0 = perturbed(rng, tri, rng.uniform(0.5, 3.0));
+            PolishOptions o;
+            o.maxIterations = 20;
+            const PolishResult a = polishGaussNewton(tri.program, x0, o);
+            const PolishResult b = polishAlongRays(tri.program, a.x);
+            const double oracle = bestOnTheRays(tri.program);
+            SCOPED_TRACE("norm " + std::to_string(int(norm)) + " trial " + std::to_string(trial));
+            EXPECT_LE(b.cost, a.cost);
+            EXPECT_EQ(b.cost, bnb::cost(tri.program, b.x));
+            EXPECT_TRUE(cheiral(tri.program, b.x));
+            EXPECT_EQ(b.status, status::SOLVE_SUCCEEDED);
+            EXPECT_LE(b.cost, oracle * (1 + 1e-10)) << "ray search " << b.cost << " vs scan " << oracle;
+            irlsShort += a.cost > oracle * (1 + 1e-6);
+        }
+    EXPECT_GT(irlsShort, 0) << "IRLS stopped after 20 steps reached every kink: the test cannot tell";
+}
+
+// L2_L2 is smooth (no kink to look for), and only 3-unknown programs of 2-row terms have rays:
+// anything else comes back as it went in.
+TEST(Globalopt_Polish, RaySearchLeavesWhatHasNoRays) {
+    TestRng rng;
+    const Triangulation tri = randomTriangulation(rng, 3, Norm::L2_L2);
+    const Eigen::VectorXd x0 = perturbed(rng, tri, 2.0);
+    const PolishResult a = polishAlongRays(tri.program, x0);
+    EXPECT_FALSE(a.improved);
+    EXPECT_EQ(a.x, x0);
+    const Eigen::VectorXd y(Eigen::VectorXd::Constant(4, 0.1));
+    const FractionalProgram q = randomProgram(rng, Norm::L2_L1, y);
+    const PolishResult b = polishAlongRays(q, y);
+    EXPECT_FALSE(b.improved);
+    EXPECT_EQ(b.x, y);
 }
 
 TEST(Globalopt_Polish, StartAtTheOptimumStaysThere) {

@@ -3,6 +3,7 @@
 #include "bnb/branch_and_bound.hpp"
 #include "polish/gauss_newton.hpp"
 #include "polish/ipopt_polish.hpp"
+#include "polish/ray_search.hpp"
 #include "problems/linear_triangulation.hpp"
 #include "problems/search.hpp"
 #include "bnb/conic_builder.hpp"
@@ -267,7 +268,12 @@ bool polishProgram(const Params& params, const bnb::FractionalProgram& program, 
         Eigen::VectorXd xn = x0;
         double cn = bnb::cost(program, x0);
         polishProgram(native, program, x0, xn, cn);
-        const polish::PolishResult r = polish::polishIpopt(program, xn);
+        polish::PolishResult r = polish::polishIpopt(program, xn);
+        // A kink where a view's residual vanishes, which both stop short of, lies on that view's
+        // ray: searched there too (ray_search.hpp).
+        const polish::PolishResult onRay = polish::polishAlongRays(program, r.x);
+        if (onRay.cost < r.cost)
+            r = onRay;
         x = r.x;
         cost = r.cost;
         return cost < bnb::cost(program, x0);
