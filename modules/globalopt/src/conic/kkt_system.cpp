@@ -548,7 +548,7 @@ void KktSystem::multiplyTrue2(const double* v, const double* w, double* out, dou
     multiplyTrueN<2>(vs, outs);
 }
 
-double KktSystem::solve(const double* rhs, double* sol, int refineSteps) {
+double KktSystem::solve(const double* rhs, double* sol, int refineSteps, Accuracy accuracy) {
     // Everything in the permuted order of the factor: rhs is permuted once, the solution
     // unpermuted once, and the residuals are products with the permuted matrix itself.
     for (int i = 0; i < dim_; ++i) rhsPerm_[perm_[i]] = rhs[i];
@@ -556,11 +556,11 @@ double KktSystem::solve(const double* rhs, double* sol, int refineSteps) {
     std::copy(rhsPerm_.begin(), rhsPerm_.end(), work_.begin());
     ldl_.solve(work_.data());
     ++numSolve_;
-    return refineAndUnpermute(rhs, rhsPerm_.data(), work_, sol, refineSteps);
+    return refineAndUnpermute(rhs, rhsPerm_.data(), work_, sol, refineSteps, accuracy);
 }
 
 double KktSystem::solve2(const double* rhs, double* sol, const double* rhs2, double* sol2, int refineSteps,
-                         double* residual2) {
+                         Accuracy accuracy, double* residual2) {
     for (int i = 0; i < dim_; ++i) {
         rhsPerm_[perm_[i]] = rhs[i];
         rhsPermB_[perm_[i]] = rhs2[i];
@@ -575,14 +575,16 @@ double KktSystem::solve2(const double* rhs, double* sol, const double* rhs2, dou
             sol2[i] = workB_[perm_[i]];
         }
         *residual2 = 0;
+        lastAccurate_ = false;
         return 0;
     }
     // The refinement of refineAndUnpermute for both systems in lockstep: while both still refine,
     // their products and correction solves share the passes; each follows its own stopping rule.
-    const double targetA = refineTarget(rhs), targetB = refineTarget(rhs2);
+    const double targetA = refineTarget(rhs, accuracy), targetB = refineTarget(rhs2, accuracy);
     multiplyTrue2(work_.data(), workB_.data(), res_.data(), resB_.data());
     double normA = finishResidual(rhsPerm_.data(), res_.data()), normB = finishResidual(rhsPermB_.data(), resB_.data());
     bool activeA = normA > targetA, activeB = normB > targetB;
+    lastAccurate_ = !activeA && !activeB;
     for (int step = 0; step < refineSteps && (activeA || activeB); ++step) {
         double newA = 0, newB = 0;
         if (activeA && activeB) {
@@ -618,10 +620,9 @@ namespace {
 inline double maxAbs(double m, double x) { return std::max(m, std::abs(x)); }
 }  // namespace
 
-double KktSystem::refineTarget(const double* rhs) const {
-    // Refine while the residual is above 1e-10 + 1e-11·‖rhs‖ (100× Clarabel's default) and each step
-    // still gains at least a factor 5.
-    // Four partial maxima (one would be a chain of dependent comparisons as long as the system):
+double KktSystem::refineTarget(const double* rhs, Accuracy accuracy) const {
+    // The targets of Accuracy (the header says why each). Four partial maxima (one would be a chain
+    // of dependent comparisons as long as the system):
     // the same maximum, as NaNs are skipped by each.
     double m0 = 0, m1 = 0, m2 = 0, m3 = 0;
     int i = 0;
@@ -633,7 +634,7 @@ double KktSystem::refineTarget(const double* rhs) const {
     }
     for (; i < dim_; ++i) m0 = maxAbs(m0, rhs[i]);
     const double rhsNorm = std::max(std::max(m0, m1), std::max(m2, m3));
-    return 1e-10 + 1e-11 * rhsNorm;
+    return accuracy == Accuracy::Tight ? 1e-10 + 1e-11 * rhsNorm : 1e-9 + 1e-10 * rhsNorm;
 }
 
 double KktSystem::finishResidual(const double* b, double* r) const {
@@ -685,18 +686,20 @@ bool KktSystem::acceptStep(double newNorm, double& resNorm, double target, std::
 }
 
 double KktSystem::refineAndUnpermute(const double* rhs, const double* b, std::vector<double>& work, double* sol,
-                                     int refineSteps) {
+                                     int refineSteps, Accuracy accuracy) {
     auto unpermute = [&]() {
         for (int i = 0; i < dim_; ++i) sol[i] = work[perm_[i]];
     };
     if (refineSteps < 0) {  // caller accepts the regularised solve unchecked
         unpermute();
+        lastAccurate_ = false;
         return 0;
     }
-    const double target = refineTarget(rhs);
+    const double target = refineTarget(rhs, accuracy);
     multiplyTrue(work.data(), res_.data());
     double resNorm = finishResidual(b, res_.data());
     bool active = resNorm > target;
+    lastAccurate_ = !active;
     for (int step = 0; step < refineSteps && active; ++step) {
         const double newNorm = correctionStep(b, work, res_, corr_, res2_);
         active = acceptStep(newNorm, resNorm, target, work, corr_, res_, res2_);

@@ -43,15 +43,30 @@ public:
     void restoreFactor(const ConeSet& cones);
     void restoreFactorIdentity();
 
+    /// How far iterative refinement goes: until the residual's ∞-norm is ≤ a + r·‖rhs‖∞ (or a step
+    /// gains less than 5×, or refineSteps are spent).
+    ///   Tight:     a = 1e-10, r = 1e-11 (100× Clarabel's default) — for the certified bound's
+    ///              dual correction, where the residual left is charged to the bound.
+    ///   Direction: a = 1e-9, r = 1e-10 — for Newton directions, which need only be accurate enough
+    ///              for the step they give (the iteration's own residuals, not the KKT solve's, decide
+    ///              termination). On 360 node relaxations of the bench's shapes (all classes, three
+    ///              norms, parents and children) Tight and Direction take the same iterations (4782,
+    ///              4785). 100× looser again (1e-7, 1e-8) saved more solves there but lost the
+    ///              dual-infeasibility certificate on 3 of the 200 random problems of the tests.
+    enum class Accuracy { Tight, Direction };
+
     /// Solves K (x; y; z) = (rx; ry; rz) with iterative refinement against K without δ.
     /// rhs and sol are of length n + p + m: (x, y, z) stacked. Returns the final residual ∞-norm;
     /// refineSteps < 0 skips the residual (and refinement) altogether and returns 0.
-    double solve(const double* rhs, double* sol, int refineSteps);
+    double solve(const double* rhs, double* sol, int refineSteps, Accuracy accuracy);
     /// solve() on two right-hand sides with one pass over the factor for the first solve (the
     /// refinement, if any, then runs for each on its own). Each result is exactly what solve() gives;
     /// returns the first one's residual, the second's in *residual2.
     double solve2(const double* rhs, double* sol, const double* rhs2, double* sol2, int refineSteps,
-                  double* residual2);
+                  Accuracy accuracy, double* residual2);
+    /// Whether the last solve() or solve2() met its target without a correction step (false if it
+    /// skipped the residual).
+    bool lastSolveWasAccurate() const { return lastAccurate_; }
 
     /// Changes the static regularisation δ (written at the next factor()).
     void setStaticReg(double delta);
@@ -75,9 +90,9 @@ private:
     /// After work ← K̃⁻¹b (b, work permuted): the residual check and refinement, then sol ← work
     /// unpermuted. rhs is b in the original order (for its norm).
     double refineAndUnpermute(const double* rhs, const double* b, std::vector<double>& work, double* sol,
-                              int refineSteps);
+                              int refineSteps, Accuracy accuracy);
     // The pieces of the refinement (shared by refineAndUnpermute and solve2).
-    double refineTarget(const double* rhs) const;
+    double refineTarget(const double* rhs, Accuracy accuracy) const;
     double finishResidual(const double* b, double* r) const;
     double correctionStep(const double* b, const std::vector<double>& work, const std::vector<double>& res,
                           std::vector<double>& corr, std::vector<double>& res2);
@@ -91,6 +106,7 @@ private:
     double delta_ = 0, factoredDelta_ = 0;  // δ to use, δ in the current factor
     double savedDelta_ = 0;                 // δ of the factor set aside by saveFactor()
     long numFactor_ = 0, numSolve_ = 0;
+    bool lastAccurate_ = false;
 
     std::vector<int> perm_;      // perm_[old] = new
     std::vector<int> Kp_, Ki_;   // permuted upper triangle, CSC

@@ -75,7 +75,7 @@ double Solver::Impl::polishedDualBound() {
     addMtv(A, y.data(), rhs.data());
     addMtv(G, z.data(), rhs.data());
     rhs.head(n) /= -tau;  // −(c + Aᵀy/τ + Gᵀz/τ)
-    kkt.solve(rhs.data(), sol2.data(), set.refineSteps);
+    kkt.solve(rhs.data(), sol2.data(), set.refineSteps, KktSystem::Accuracy::Tight);
     yScaled = y / tau + sol2.segment(n, p);
     zScaled = z / tau + sol2.segment(n + p, m);
     if (!yScaled.allFinite() || !zScaled.allFinite())
@@ -86,11 +86,6 @@ double Solver::Impl::polishedDualBound() {
     return weakDualityBound(prob, bounds, yScaled, zScaled, true, zWork);
 }
 
-// Factors K (at the current scaling, or with W = I for the initial point) and solves K·sol1 = rhs.
-// A factor with the nominal δ can be useless — near the boundary W² spans many decades (residual
-// 0.25 seen on a random problem), and equality rows can spoil even W = I (0.33 seen): then it
-// refactors with a larger δ — the factor is only a preconditioner, refinement runs against the
-// true K — and keeps the best. refine < 0 skips the check (far from the solution).
 void Solver::Impl::finish(Status status) {
     // Farkas with bounds, checked in floating point (certificate.hpp): whatever made the loop stop,
     // a dual iterate that proves infeasibility settles the status. (Positive scalings of y, z do not

@@ -13,6 +13,11 @@ namespace conic {
 
 using namespace detail;
 
+// Factors K (at the current scaling, or with W = I for the initial point) and solves K·sol1 = rhs.
+// A factor with the nominal δ can be useless — near the boundary W² spans many decades (residual
+// 0.25 seen on a random problem), and equality rows can spoil even W = I (0.33 seen): then it
+// refactors with a larger δ — the factor is only a preconditioner, refinement runs against the
+// true K — and keeps the best. refine < 0 skips the check (far from the solution).
 void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info, bool both) {
     const double rhsNorm = infNorm(rhs);
     double reg = set.staticReg, bestReg = reg, bestRes = kInf;
@@ -25,9 +30,10 @@ void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info, bool bo
     };
     auto solveWith = [&]() {
         if (!both)
-            return kkt.solve(rhs.data(), sol1.data(), refine);
+            return kkt.solve(rhs.data(), sol1.data(), refine, KktSystem::Accuracy::Direction);
         double resB = 0;
-        const double res = kkt.solve2(rhs.data(), sol1.data(), rhsB.data(), sol2.data(), refine, &resB);
+        const double res = kkt.solve2(rhs.data(), sol1.data(), rhsB.data(), sol2.data(), refine,
+                                      KktSystem::Accuracy::Direction, &resB);
         if (set.verbose > 1)
             std::printf("     kkt residual %.2e (rhs %.2e)\n", resB, rhsB.lpNorm<Eigen::Infinity>());
         return res;
@@ -37,7 +43,10 @@ void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info, bool bo
         const double res = solveWith();
         if (set.verbose > 1)
             std::printf("     factor with reg %.1e: residual %.2e\n", reg, res);
-        if (res <= 1e-7 * (1 + rhsNorm))
+        // The breakdowns a larger δ mends leave residuals near 1 (above); late
+        // iterations often end at 1e-7…1e-5, where a larger δ was measured to help almost never
+        // (on the bench's shapes it came back worse and was dropped), so that is not retried.
+        if (res <= 1e-5 * (1 + rhsNorm))
             return;
         if (attempt == 3 && res < bestRes)
             return;  // the last attempt, and the best: keep it
@@ -78,9 +87,10 @@ void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info, bool bo
 void Solver::Impl::direction(double dScale, const Vector& dsTarget, double dkappaTarget) {
     directionRhs(dScale, dsTarget, rhs);
     // Far from the solution (μ well above its final size) the regularised solve is accurate enough
-    // for a Newton direction: skip the residual check and refinement, which cost as much again.
-    const int refine = mu > refineBelowMu ? -1 : set.refineSteps;
-    const double res2 = kkt.solve(rhs.data(), sol2.data(), refine);
+    // for a Newton direction: skip the residual check and refinement, which cost as much again. So
+    // also when this factor's first two solves (τ and predictor) met the target unrefined.
+    const int refine = mu > refineBelowMu || kkt.lastSolveWasAccurate() ? -1 : set.refineSteps;
+    const double res2 = kkt.solve(rhs.data(), sol2.data(), refine, KktSystem::Accuracy::Direction);
     if (set.verbose > 1)
         std::printf("     kkt residual %.2e (rhs %.2e)\n", res2, rhs.lpNorm<Eigen::Infinity>());
     directionFinish(dScale, dkappaTarget, false);
