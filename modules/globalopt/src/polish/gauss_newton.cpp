@@ -5,7 +5,6 @@
 #include <Eigen/Cholesky>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <vector>
 
@@ -71,14 +70,9 @@ double linearise(const bnb::FractionalProgram& p, const Eigen::VectorXd& x, cons
 
 PolishResult polishGaussNewton(const bnb::FractionalProgram& p, const Eigen::VectorXd& x0,
                                const PolishOptions& options) {
-    const auto start = std::chrono::steady_clock::now();
-    validatePolishInput(p, x0, options);
-    PolishResult result;
-    auto finish = [&]() -> PolishResult {
-        result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        return result;
-    };
-    if (!startFrom(p, x0, result)) return finish();
+    PolishCall call(p, x0, options);
+    PolishResult& result = call.result;
+    if (!call.started) return call.done();
 
     std::vector<double> bounds;
     for (const bnb::Term& t : p.terms)
@@ -146,7 +140,7 @@ PolishResult polishGaussNewton(const bnb::FractionalProgram& p, const Eigen::Vec
     }
 
     acceptIfBetter(p, x, result);
-    return finish();
+    return call.done();
 }
 
 }  // namespace polish

@@ -87,12 +87,18 @@ bool cheiral(const bnb::FractionalProgram& p, const Eigen::VectorXd& x) {
 
 }  // namespace
 
-bool startFrom(const bnb::FractionalProgram& p, const Eigen::VectorXd& x0, PolishResult& result) {
+PolishCall::PolishCall(const bnb::FractionalProgram& p, const Eigen::VectorXd& x0, const PolishOptions& options)
+    : start_(std::chrono::steady_clock::now()) {
+    validatePolishInput(p, x0, options);
     result.x = x0;
     result.cost = bnb::cost(p, x0);
-    if (std::isfinite(result.cost)) return true;
-    result.status = status::INVALID_PROBLEM_DEFINITION;
-    return false;
+    started = std::isfinite(result.cost);
+    if (!started) result.status = status::INVALID_PROBLEM_DEFINITION;
+}
+
+PolishResult PolishCall::done() {
+    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    return result;
 }
 
 void acceptIfBetter(const bnb::FractionalProgram& p, const Eigen::VectorXd& x, PolishResult& result) {
@@ -106,17 +112,12 @@ void acceptIfBetter(const bnb::FractionalProgram& p, const Eigen::VectorXd& x, P
 }
 
 PolishResult polishIpopt(const bnb::FractionalProgram& p, const Eigen::VectorXd& x0, const PolishOptions& options) {
-    const auto start = std::chrono::steady_clock::now();
-    validatePolishInput(p, x0, options);
-    PolishResult result;
-    auto finish = [&]() -> PolishResult {
-        result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        return result;
-    };
-    if (!startFrom(p, x0, result)) return finish();
+    PolishCall call(p, x0, options);
+    PolishResult& result = call.result;
+    if (!call.started) return call.done();
     if (result.cost == 0) {  // nothing can be better
         result.status = status::SOLVE_SUCCEEDED;
-        return finish();
+        return call.done();
     }
 
     std::vector<double> bounds;
@@ -137,7 +138,7 @@ PolishResult polishIpopt(const bnb::FractionalProgram& p, const Eigen::VectorXd&
         std::lock_guard<std::mutex> lock(ipoptMutex());
         if (!ip.ok) {
             result.status = Ipopt::Invalid_Option;
-            return finish();
+            return call.done();
         }
         Ipopt::OptionsList& opt = *ip.app->Options();
         opt.SetIntegerValue("max_iter", options.maxIterations);
@@ -155,7 +156,7 @@ PolishResult polishIpopt(const bnb::FractionalProgram& p, const Eigen::VectorXd&
     // (Failures such as restoration failure or evaluation errors leave Ipopt's last iterate, which this
     // check accepts only if it really is better.)
     acceptIfBetter(p, x, result);
-    return finish();
+    return call.done();
 }
 
 }  // namespace polish

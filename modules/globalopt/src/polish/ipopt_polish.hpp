@@ -7,6 +7,8 @@
 
 #include <Eigen/Core>
 
+#include <chrono>
+
 namespace cv {
 namespace globalopt {
 namespace polish {
@@ -45,9 +47,20 @@ struct PolishResult {
     double seconds = 0;  ///< wall time of the call, including any wait for the Ipopt lock
 };
 
-/// The common start of both polishes: result = (x0, cost(x0)); false (status
-/// INVALID_PROBLEM_DEFINITION) when x0 is behind a camera (cost +inf) and must be returned unpolished.
-bool startFrom(const bnb::FractionalProgram& p, const Eigen::VectorXd& x0, PolishResult& result);
+/// The frame every polish shares. The constructor starts the clock, validates the input
+/// (validatePolishInput) and sets result = (x0, cost(x0)); `started` is false (status
+/// INVALID_PROBLEM_DEFINITION) when x0 is behind a camera (cost +inf) and must be returned
+/// unpolished. done() stamps the call's wall time into the result and returns it.
+class PolishCall {
+public:
+    PolishCall(const bnb::FractionalProgram& p, const Eigen::VectorXd& x0, const PolishOptions& options);
+    PolishResult done();
+    bool started = false;
+    PolishResult result;
+
+private:
+    std::chrono::steady_clock::time_point start_;
+};
 
 /// The rule both polishes share — never worse than the start: x replaces result.x (and its cost
 /// result.cost) only if it is finite, in front of every camera (non-convex g_i > 0) and strictly

@@ -4,7 +4,6 @@
 #include <Eigen/LU>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <utility>
@@ -74,18 +73,13 @@ std::pair<double, double> minimiseAlong(F f, double h, double tol, int& evaluati
 
 PolishResult polishAlongRays(const bnb::FractionalProgram& p, const Eigen::VectorXd& x0,
                              const PolishOptions& options) {
-    const auto start = std::chrono::steady_clock::now();
-    validatePolishInput(p, x0, options);
-    PolishResult result;
-    auto finish = [&]() -> PolishResult {
-        result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        return result;
-    };
-    if (!startFrom(p, x0, result)) return finish();
+    PolishCall call(p, x0, options);
+    PolishResult& result = call.result;
+    if (!call.started) return call.done();
     result.status = status::SOLVE_SUCCEEDED;
-    if (p.norm == bnb::Norm::L2_L2 || p.d != 3) return finish();
+    if (p.norm == bnb::Norm::L2_L2 || p.d != 3) return call.done();
     for (const bnb::Term& t : p.terms)
-        if (t.E.rows() != 2) return finish();
+        if (t.E.rows() != 2) return call.done();
 
     // the two views whose residual is smallest at x0
     std::vector<std::pair<double, int>> byResidual;
@@ -113,7 +107,7 @@ PolishResult polishAlongRays(const bnb::FractionalProgram& p, const Eigen::Vecto
         if (f < result.cost)
             acceptIfBetter(p, Eigen::VectorXd(base + lambda * dir), result);
     }
-    return finish();
+    return call.done();
 }
 
 }  // namespace polish
