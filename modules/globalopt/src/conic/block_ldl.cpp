@@ -78,8 +78,7 @@ void BlockLdl::analyse(int n, const std::vector<int>& colStart, const std::vecto
     dinvRows_.assign(R, 0.0);
     S_.setZero(s_, s_);
     D2inv_.setZero(s_);
-    t2_.assign(s_, 0.0);
-    t2b_.assign(s_, 0.0);
+    t2_.assign(2 * s_, 0.0);
 }
 
 void BlockLdl::setCoupling(const std::vector<double>& Kx) {
@@ -149,79 +148,54 @@ void BlockLdl::rowsAndSchur() {
     }
 }
 
-template <int S>
-void BlockLdl::solveCoupling(double* x) const {
-    // x = (D₁⁻¹L₁₁⁻¹b₁, b₂) on entry; x₂ ← L₂₂⁻ᵀD₂⁻¹L₂₂⁻¹(x₂ − Wᵀx₁), then x₁ −= D₁⁻¹W x₂ (the
-    // caller's backward solve finishes x₁). x₂ is worked on in a local copy: through x it would
+template <int S, int C>
+void BlockLdl::solveCoupling(double* const* v) const {
+    // Each of the C vectors x (exactly the operations of one): x = (D₁⁻¹L₁₁⁻¹b₁, b₂) on entry;
+    // x₂ ← L₂₂⁻ᵀD₂⁻¹L₂₂⁻¹(x₂ − Wᵀx₁), then x₁ −= D₁⁻¹W x₂ (the caller's backward solve finishes x₁),
+    // one pass over W each way for all of them. x₂ is worked on in a local copy: through x it would
     // alias x₁, and the compiler would reload and store it for every row of W.
     const int s = S > 0 ? S : s_;
-    double local[S > 0 ? S : 1];
-    double* x2 = S > 0 ? local : t2_.data();
-    std::copy(x + n1_, x + n1_ + s, x2);
+    double local[C][S > 0 ? S : 1];
+    double* x2[C];
+    for (int c = 0; c < C; ++c) {
+        x2[c] = S > 0 ? local[c] : t2_.data() + c * s;
+        std::copy(v[c] + n1_, v[c] + n1_ + s, x2[c]);
+    }
     const double* W = W_.data();
     for (size_t k = 0; k < rows_.size(); ++k) {
         const double* wk = W + k * s;
-        const double xk = x[rows_[k]];
-        for (int c = 0; c < s; ++c) x2[c] -= wk[c] * xk;
+        double xk[C];
+        for (int c = 0; c < C; ++c) xk[c] = v[c][rows_[k]];
+        for (int i = 0; i < s; ++i)
+            for (int c = 0; c < C; ++c) x2[c][i] -= wk[i] * xk[c];
     }
     for (int k = 0; k < s; ++k)
-        for (int j = 0; j < k; ++j) x2[k] -= S_(k, j) * x2[j];
-    for (int k = 0; k < s; ++k) x2[k] *= D2inv_[k];
+        for (int j = 0; j < k; ++j)
+            for (int c = 0; c < C; ++c) x2[c][k] -= S_(k, j) * x2[c][j];
+    for (int k = 0; k < s; ++k)
+        for (int c = 0; c < C; ++c) x2[c][k] *= D2inv_[k];
     for (int k = s - 1; k >= 0; --k)
-        for (int r = k + 1; r < s; ++r) x2[k] -= S_(r, k) * x2[r];
+        for (int r = k + 1; r < s; ++r)
+            for (int c = 0; c < C; ++c) x2[c][k] -= S_(r, k) * x2[c][r];
     for (size_t k = 0; k < rows_.size(); ++k) {
         const double* wk = W + k * s;
-        double t = 0;
-        for (int c = 0; c < s; ++c) t += wk[c] * x2[c];
-        x[rows_[k]] -= dinvRows_[k] * t;
+        double t[C] = {};
+        for (int i = 0; i < s; ++i)
+            for (int c = 0; c < C; ++c) t[c] += wk[i] * x2[c][i];
+        for (int c = 0; c < C; ++c) v[c][rows_[k]] -= dinvRows_[k] * t[c];
     }
-    std::copy(x2, x2 + s, x + n1_);
+    for (int c = 0; c < C; ++c) std::copy(x2[c], x2[c] + s, v[c] + n1_);
 }
 
-template <int S>
-void BlockLdl::solveCoupling2(double* x, double* y) const {
-    // solveCoupling on two vectors, one pass over W each way.
-    const int s = S > 0 ? S : s_;
-    double localX[S > 0 ? S : 1], localY[S > 0 ? S : 1];
-    double* x2 = S > 0 ? localX : t2_.data();
-    double* y2 = S > 0 ? localY : t2b_.data();
-    std::copy(x + n1_, x + n1_ + s, x2);
-    std::copy(y + n1_, y + n1_ + s, y2);
-    const double* W = W_.data();
-    for (size_t k = 0; k < rows_.size(); ++k) {
-        const double* wk = W + k * s;
-        const double xk = x[rows_[k]], yk = y[rows_[k]];
-        for (int c = 0; c < s; ++c) {
-            x2[c] -= wk[c] * xk;
-            y2[c] -= wk[c] * yk;
-        }
+template <int C>
+void BlockLdl::solveCouplingAnySize(double* const* v) const {
+    switch (s_) {  // fixed-size rows for the shapes that matter, as in factor()
+    case 3: solveCoupling<3, C>(v); break;
+    case 8: solveCoupling<8, C>(v); break;
+    case 11: solveCoupling<11, C>(v); break;
+    case 15: solveCoupling<15, C>(v); break;
+    default: solveCoupling<0, C>(v); break;
     }
-    for (int k = 0; k < s; ++k)
-        for (int j = 0; j < k; ++j) {
-            x2[k] -= S_(k, j) * x2[j];
-            y2[k] -= S_(k, j) * y2[j];
-        }
-    for (int k = 0; k < s; ++k) {
-        x2[k] *= D2inv_[k];
-        y2[k] *= D2inv_[k];
-    }
-    for (int k = s - 1; k >= 0; --k)
-        for (int r = k + 1; r < s; ++r) {
-            x2[k] -= S_(r, k) * x2[r];
-            y2[k] -= S_(r, k) * y2[r];
-        }
-    for (size_t k = 0; k < rows_.size(); ++k) {
-        const double* wk = W + k * s;
-        double tx = 0, ty = 0;
-        for (int c = 0; c < s; ++c) {
-            tx += wk[c] * x2[c];
-            ty += wk[c] * y2[c];
-        }
-        x[rows_[k]] -= dinvRows_[k] * tx;
-        y[rows_[k]] -= dinvRows_[k] * ty;
-    }
-    std::copy(x2, x2 + s, x + n1_);
-    std::copy(y2, y2 + s, y + n1_);
 }
 
 int BlockLdl::factor(const std::vector<double>& Kx, const std::vector<int>& sign, double eps, double delta) {
@@ -292,13 +266,8 @@ void BlockLdl::solve(double* x) const {
     }
     sparse_.forwardSolve(x);
     sparse_.diagonalSolve(x);  // x₁ = D₁⁻¹L₁₁⁻¹b₁
-    switch (s_) {
-    case 3: solveCoupling<3>(x); break;
-    case 8: solveCoupling<8>(x); break;
-    case 11: solveCoupling<11>(x); break;
-    case 15: solveCoupling<15>(x); break;
-    default: solveCoupling<0>(x); break;
-    }
+    double* v[1] = {x};
+    solveCouplingAnySize<1>(v);
     sparse_.backwardSolve(x);
 }
 
@@ -309,13 +278,8 @@ void BlockLdl::solve2(double* x, double* y) const {
         sparse_.backwardSolve2(x, y);
         return;
     }
-    switch (s_) {
-    case 3: solveCoupling2<3>(x, y); break;
-    case 8: solveCoupling2<8>(x, y); break;
-    case 11: solveCoupling2<11>(x, y); break;
-    case 15: solveCoupling2<15>(x, y); break;
-    default: solveCoupling2<0>(x, y); break;
-    }
+    double* v[2] = {x, y};
+    solveCouplingAnySize<2>(v);
     sparse_.backwardSolve2(x, y);
 }
 

@@ -52,10 +52,11 @@ private:
     /// S −= WᵀD₁⁻¹W four finished rows at a time, while they are still in cache.
     template <int S>
     void rowsAndSchur();
-    template <int S>
-    void solveCoupling(double* x) const;
-    template <int S>
-    void solveCoupling2(double* x, double* y) const;
+    /// The coupling part of solve() on C vectors at once (solve: 1, solve2: 2).
+    template <int S, int C>
+    void solveCoupling(double* const* v) const;
+    template <int C>
+    void solveCouplingAnySize(double* const* v) const;
 
     int n_ = 0, s_ = 0, n1_ = 0;
     SparseLdl sparse_;
@@ -75,7 +76,7 @@ private:
     std::vector<double> savedDinvRows_;
     Eigen::MatrixXd savedS_;
     Eigen::VectorXd savedD2inv_;
-    mutable std::vector<double> t2_, t2b_;
+    mutable std::vector<double> t2_;  // x₂ of solveCoupling<0, C> for C ≤ 2 vectors (2·s)
 };
 
 }  // namespace conic
