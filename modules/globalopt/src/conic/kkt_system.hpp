@@ -4,12 +4,12 @@
 //         [ A   −δI    0       ]      W² the NT scaling (block diagonal: a scalar per orthant row,
 //         [ G    0   −W² − δI  ]      a dense block per second-order cone).
 //
-// Quasi-definite, so it has an LDLᵀ factor for any symmetric permutation. The permutation is a
-// minimum-degree order of the pattern: each term's own variables and cone rows are eliminated
-// before the unknowns they share, which makes the factorisation the per-term-blocks-plus-Schur-
-// complement of the arrow structure, with cost linear in the number of terms. Pattern, order and
-// symbolic factorisation are computed once; each iteration only writes the W² entries and
-// refactors. Solves are refined against K without δ (iterative refinement).
+// Quasi-definite, so it has an LDLᵀ factor for any symmetric permutation. The permutation
+// (kkt_order.hpp) eliminates each term's own variables and cone rows before the unknowns they
+// share, which makes the factorisation the per-term-blocks-plus-Schur-complement of the arrow
+// structure, with cost linear in the number of terms; a pattern without that structure gets a
+// minimum-degree order. Pattern, order and symbolic factorisation are computed once; each
+// iteration only writes the W² entries and refactors. Solves are refined against K without δ (iterative refinement).
 #pragma once
 
 #include "cones.hpp"

@@ -1,0 +1,242 @@
+// The elimination orders of the KKT system (kkt_order.hpp).
+#include "kkt_order.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <algorithm>
+#include <queue>
+#include <utility>
+
+namespace cv {
+namespace globalopt {
+namespace conic {
+
+namespace {
+
+/// Marks as shared the x-columns (the first n nodes) whose degree exceeds max(minThreshold, factor ×
+/// the median degree). False if there are none, or more than a quarter of the nodes: no arrow
+/// structure.
+bool markShared(const Graph& pat, int n, int minThreshold, int factor, std::vector<char>& shared) {
+    const int N = pat.size();
+    std::vector<int> degree(N);
+    for (int j = 0; j < N; ++j) degree[j] = pat.start[j + 1] - pat.start[j];
+    std::vector<int> sortedDeg(degree);
+    std::nth_element(sortedDeg.begin(), sortedDeg.begin() + N / 2, sortedDeg.end());
+    const int threshold = std::max(minThreshold, factor * sortedDeg[N / 2]);
+    shared.assign(N, 0);
+    int numShared = 0;
+    for (int j = 0; j < n; ++j)
+        if (degree[j] > threshold) shared[j] = 1, ++numShared;
+    return numShared > 0 && numShared <= N / 4;
+}
+
+}  // namespace
+
+std::vector<int> arrowOrder(const Graph& pat, int n,
+                            const std::vector<int>& base, std::vector<char>& shared) {
+    const int N = pat.size();
+    if (!markShared(pat, n, 16, 8, shared)) return {};
+    // connected components of the graph without the shared nodes
+    std::vector<int> comp(N, -1), stack;
+    int numComp = 0;
+    for (int s0 = 0; s0 < N; ++s0) {
+        if (shared[s0] || comp[s0] >= 0) continue;
+        comp[s0] = numComp;
+        stack.assign(1, s0);
+        while (!stack.empty()) {
+            const int v = stack.back();
+            stack.pop_back();
+            for (int k = pat.start[v]; k < pat.start[v + 1]; ++k) {
+                const int w = pat.index[k];
+                if (!shared[w] && comp[w] < 0) {
+                    comp[w] = numComp;
+                    stack.push_back(w);
+                }
+            }
+        }
+        ++numComp;
+    }
+    if (numComp < 2) return {};
+    // within a component, the nodes adjacent to the shared block go last (they carry its Schur
+    // complement update; eliminating them early spreads the shared columns over the term)
+    std::vector<char> boundary(N, 0);
+    for (int v = 0; v < N; ++v)
+        if (!shared[v])
+            for (int k = pat.start[v]; k < pat.start[v + 1]; ++k)
+                if (shared[pat.index[k]]) boundary[v] = 1;
+    // The order: components by the earliest base position of their nodes, each its inner nodes then
+    // its boundary nodes, the shared nodes after all of them; each group in base order. Buckets
+    // filled in base order give it without a sort (base is a permutation, so there are no ties).
+    std::vector<int> byBase(N), rank(numComp, -1);
+    for (int v = 0; v < N; ++v) byBase[base[v]] = v;
+    int numRanked = 0;
+    for (int v : byBase)
+        if (!shared[v] && rank[comp[v]] < 0) rank[comp[v]] = numRanked++;
+    auto bucket = [&](int v) { return shared[v] ? 2 * numComp : 2 * rank[comp[v]] + boundary[v]; };
+    std::vector<int> next(2 * numComp + 2, 0);
+    for (int v = 0; v < N; ++v) ++next[bucket(v) + 1];
+    for (size_t b = 1; b < next.size(); ++b) next[b] += next[b - 1];
+    std::vector<int> perm(N);
+    for (int v : byBase) perm[v] = next[bucket(v)]++;
+    return perm;
+}
+
+std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
+                                 std::vector<char>& shared) {
+    using Mask = unsigned long long;
+    constexpr int kMaxComp = 64;
+    const int N = pat.size();
+    // Small systems keep the minimum-degree path: its analysis costs next to nothing there, and
+    // it gives them the factor (and so the rounding) they always had.
+    if (N < 64) return {};
+    const int* Pp = pat.start.data();
+    const int* Pi = pat.index.data();
+    if (!markShared(pat, n, 12, 3, shared)) return {};  // the shared columns stand out by far
+    auto type = [&](int v) { return v < n ? 1 : (v < n + p ? 2 : 0); };  // 0 cone row, 1 variable, 2 equality
+
+    std::vector<int> perm(N, -1), nodes, stack, local(N, -1);
+    nodes.reserve(kMaxComp);
+    std::vector<char> seen(N, 0);
+    Mask orig[kMaxComp], adj[kMaxComp];
+    int waiting[kMaxComp];
+    int next = 0, numComp = 0;
+    for (int s0 = 0; s0 < N; ++s0) {
+        if (shared[s0] || seen[s0]) continue;
+        // the component of s0 (without the shared nodes)
+        nodes.clear();
+        seen[s0] = 1;
+        stack.assign(1, s0);
+        while (!stack.empty()) {
+            const int v = stack.back();
+            stack.pop_back();
+            if (static_cast<int>(nodes.size()) == kMaxComp) return {};
+            nodes.push_back(v);
+            for (int k = Pp[v]; k < Pp[v + 1]; ++k) {
+                const int w = Pi[k];
+                if (!shared[w] && !seen[w]) {
+                    seen[w] = 1;
+                    stack.push_back(w);
+                }
+            }
+        }
+        ++numComp;
+        std::sort(nodes.begin(), nodes.end());
+        const int c = static_cast<int>(nodes.size());
+        for (int a = 0; a < c; ++a) local[nodes[a]] = a;
+        Mask boundary = 0, ready = 0;  // the nodes adjacent to the shared block, the nodes that may go
+        for (int a = 0; a < c; ++a) {
+            const int v = nodes[a];
+            Mask m = 0;
+            int count = 0;
+            const int tv = type(v);
+            for (int k = Pp[v]; k < Pp[v + 1]; ++k) {
+                const int w = Pi[k];
+                if (w == v) continue;
+                if (shared[w]) {
+                    boundary |= Mask(1) << a;
+                } else {
+                    m |= Mask(1) << local[w];
+                }
+                if (tv != 0 && type(w) == (tv == 1 ? 0 : 1)) {
+                    if (tv == 2 && shared[w]) return {};  // would wait for the shared block
+                    ++count;
+                }
+            }
+            orig[a] = adj[a] = m;
+            waiting[a] = tv == 1 ? std::min(count, 1) : (tv == 2 ? count : 0);
+            if (waiting[a] == 0) ready |= Mask(1) << a;
+        }
+        Mask remaining = c == 64 ? ~Mask(0) : (Mask(1) << c) - 1;
+        for (int step = 0; step < c; ++step) {
+            // the node that may go with the fewest remaining neighbours, off the boundary if any
+            // is, the first on ties
+            const Mask candidates = remaining & ready;
+            if (!candidates) return {};  // stuck: leave it to the general order
+            const Mask pool = candidates & ~boundary ? candidates & ~boundary : candidates;
+            int best = -1, bestDegree = 0;
+            for (Mask r = pool; r; r &= r - 1) {
+                const int a = __builtin_ctzll(r);
+                const int degree = __builtin_popcountll(adj[a] & remaining);
+                if (best < 0 || degree < bestDegree) best = a, bestDegree = degree;
+            }
+            const Mask nb = adj[best] & remaining & ~(Mask(1) << best);
+            for (Mask r = nb; r; r &= r - 1) {
+                const int u = __builtin_ctzll(r);
+                adj[u] |= nb & ~(Mask(1) << u);
+            }
+            if (boundary >> best & 1) boundary |= nb;
+            remaining &= ~(Mask(1) << best);
+            perm[nodes[best]] = next++;
+            const int tb = type(nodes[best]);
+            const int unlocks = tb == 0 ? 1 : (tb == 1 ? 2 : -1);
+            if (unlocks > 0)
+                for (Mask r = orig[best]; r; r &= r - 1) {
+                    const int u = __builtin_ctzll(r);
+                    if (type(nodes[u]) == unlocks && waiting[u] > 0 && --waiting[u] == 0) ready |= Mask(1) << u;
+                }
+        }
+    }
+    if (numComp < 2) return {};
+    for (int v = 0; v < N; ++v)
+        if (shared[v]) perm[v] = next++;
+    CV_Assert(next == N);
+    return perm;
+}
+
+std::vector<int> stableOrder(const Graph& pat, int n, int p,
+                             const std::vector<int>& base) {
+    const int N = pat.size();
+    auto type = [&](int v) { return v < n ? 1 : (v < n + p ? 2 : 0); };  // 0 cone row, 1 variable, 2 equality
+    // waiting[v]: how many more eliminations v needs (a variable: one cone row; an equality: each
+    // of its variables); 0 = may go.
+    std::vector<int> waiting(N, 0);
+    for (int v = 0; v < N; ++v) {
+        if (type(v) == 0) continue;
+        int count = 0;
+        for (int k = pat.start[v]; k < pat.start[v + 1]; ++k) {
+            const int w = pat.index[k];
+            if (w != v && type(w) == (type(v) == 1 ? 0 : 1)) ++count;
+        }
+        waiting[v] = type(v) == 1 ? std::min(count, 1) : count;
+    }
+    using Item = std::pair<int, int>;  // (base position, node)
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+    for (int v = 0; v < N; ++v)
+        if (waiting[v] == 0) queue.push({base[v], v});
+    std::vector<int> perm(N, -1);
+    int next = 0;
+    while (!queue.empty()) {
+        const int v = queue.top().second;
+        queue.pop();
+        perm[v] = next++;
+        const int unlocks = type(v) == 0 ? 1 : (type(v) == 1 ? 2 : -1);
+        if (unlocks < 0) continue;
+        for (int k = pat.start[v]; k < pat.start[v + 1]; ++k) {
+            const int w = pat.index[k];
+            if (type(w) == unlocks && waiting[w] > 0 && --waiting[w] == 0) queue.push({base[w], w});
+        }
+    }
+    CV_Assert(next == N);
+    return perm;
+}
+
+bool isStableOrder(const Graph& pat, int n, int p,
+                   const std::vector<int>& perm) {
+    for (int v = 0; v < n + p; ++v) {
+        const bool variable = v < n;
+        bool any = false, ok = false;
+        for (int k = pat.start[v]; k < pat.start[v + 1]; ++k) {
+            const int w = pat.index[k];
+            if (variable ? w < n + p : (w >= n || w == v)) continue;  // a variable looks at cone rows, an equality at variables
+            any = true;
+            if (perm[w] < perm[v]) ok = true;
+            else if (!variable) return false;
+        }
+        if (variable && any && !ok) return false;
+    }
+    return true;
+}
+
+}  // namespace conic
+}  // namespace globalopt
+}  // namespace cv

@@ -1,0 +1,55 @@
+// The elimination orders of the KKT system (kkt_system.hpp): which node of K to eliminate when.
+// The arrow orders put the unknowns that every term shares last, so that the factorisation is
+// per-term blocks plus one small dense Schur complement (BlockLdl); stableOrder makes any order
+// safe for the quasi-definite matrix. Nodes are numbered as in K: the n variables, then the p
+// equality rows, then the cone rows. Orders are given as perm[node] = position. Not a public header.
+#pragma once
+
+#include <vector>
+
+namespace cv {
+namespace globalopt {
+namespace conic {
+
+/// The symmetric pattern of K (both triangles), CSC: the neighbours of node v (itself included) are
+/// index[start[v]] … index[start[v + 1] − 1].
+struct Graph {
+    std::vector<int> start, index;
+    int size() const { return static_cast<int>(start.size()) - 1; }
+};
+
+/// The arrow order: the unknowns shared by many terms (x-columns of unusually high degree) last,
+/// every connected component of the rest (a term: its own variables and cone rows) contiguous,
+/// each in the order `base` gives it. Eliminating a whole term before the shared block is what
+/// makes the factorisation per-term blocks plus one small Schur complement. Empty if the pattern
+/// has no such structure.
+std::vector<int> arrowOrder(const Graph& pat, int n,
+                            const std::vector<int>& base, std::vector<char>& shared);
+
+/// The arrow order without a global minimum-degree order, for the patterns where it is plainly
+/// right: a few shared x-columns of high degree (as arrowOrder finds them) and every other connected
+/// component small (at most 64 nodes). Each component is ordered on its own by a greedy minimum
+/// degree on its elimination graph (bit masks), under the rules of stableOrder (a variable after
+/// one of its cone rows, an equality row after all of its variables), with the nodes adjacent to the
+/// shared block (or filled towards it) taken last; components one after another, the shared nodes
+/// at the end. Empty if the pattern does not qualify (the caller falls back to minimum degree).
+std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
+                                 std::vector<char>& shared);
+
+/// Makes an elimination order safe for the quasi-definite KKT matrix: a variable pivot is only δ
+/// until a cone row touching it has been eliminated, and an equality row only −δ until the
+/// variables in it have; pivoting on either first makes the factor grow like 1/δ (seen: residual
+/// 1e114 on a matrix of condition 200, and 0.33 with an equality row eliminated after only one of
+/// its variables). So a variable waits for one of its cone rows, an equality row for all of its
+/// variables; among the nodes that may go, the one earliest in `base` goes first.
+std::vector<int> stableOrder(const Graph& pat, int n, int p,
+                             const std::vector<int>& base);
+
+/// True if `perm` obeys the rules stableOrder enforces: every variable with a cone row after one of
+/// its cone rows, every equality row after all of its variables.
+bool isStableOrder(const Graph& pat, int n, int p,
+                   const std::vector<int>& perm);
+
+}  // namespace conic
+}  // namespace globalopt
+}  // namespace cv
