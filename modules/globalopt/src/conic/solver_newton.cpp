@@ -43,9 +43,9 @@ void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info, bool bo
         const double res = solveWith();
         if (set.verbose > 1)
             std::printf("     factor with reg %.1e: residual %.2e\n", reg, res);
-        // The breakdowns a larger δ mends leave residuals near 1 (above); late
-        // iterations often end at 1e-7…1e-5, where a larger δ was measured to help almost never
-        // (on the bench's shapes it came back worse and was dropped), so that is not retried.
+        // The breakdowns a larger δ mends leave residuals near 1 (see above). Late iterations often
+        // end at 1e-7…1e-5, where a larger δ was measured to help almost never (on the bench's
+        // shapes it came back worse and was dropped), so those are not retried.
         if (res <= 1e-5 * (1 + rhsNorm))
             return;
         if (attempt == 3 && res < bestRes)
