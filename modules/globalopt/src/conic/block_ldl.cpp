@@ -40,6 +40,25 @@ void BlockLdl::analyse(int n, const std::vector<int>& colStart, const std::vecto
             rows_.push_back(i);
             if (parent[i] >= 0) stored[parent[i]] = 0;
         }
+    // The component (etree root) of each stored row; the components' ranges in rows_ if each is
+    // one run (the arrow orders number a term's nodes consecutively).
+    {
+        std::vector<int> root(n1_);
+        for (int i = n1_ - 1; i >= 0; --i) root[i] = parent[i] < 0 ? i : root[parent[i]];
+        std::vector<char> done(n1_, 0);
+        compStart_.clear();
+        for (size_t k = 0; k < rows_.size(); ++k) {
+            const int c = root[rows_[k]];
+            if (k > 0 && c == root[rows_[k - 1]]) continue;
+            if (done[c]) {  // the component came back: not contiguous
+                compStart_.clear();
+                break;
+            }
+            done[c] = 1;
+            compStart_.push_back(static_cast<int>(k));
+        }
+        if (!compStart_.empty()) compStart_.push_back(static_cast<int>(rows_.size()));
+    }
     // The dependencies of the rows of W by target row (pull order): L(r, i) ≠ 0 makes r an ancestor
     // of i, so the targets of a stored row's column are stored too; each target's sources ascending,
     // as the column-by-column order visits them.
@@ -89,10 +108,115 @@ void BlockLdl::setCoupling(const std::vector<double>& Kx) {
     const double* v = Kx.data() + k12First_;
     for (size_t q = 0; q < k12Pos_.size(); ++q)
         if (k12Pos_[q] >= 0) K12[k12Pos_[q]] = v[q];
+    lowRank_ = findLowRank();
+    if (lowRank_) {
+        V_.resize(M_.rows(), rank_);
+        u_.assign(2 * static_cast<size_t>(rank_), 0.0);
+    }
+}
+
+bool BlockLdl::findLowRank() {
+    const int R = static_cast<int>(rows_.size()), s = s_;
+    if (compStart_.empty() || s < 4) return false;
+    const int numComp = static_cast<int>(compStart_.size()) - 1;
+    // A row within 1e-13 (relative, in ∞-norm) of a multiple f of a basis row j is that multiple;
+    // else it joins the basis (f = 1), unless the basis is full (−1).
+    const int maxRank = s / 2;  // more gains too little
+    std::vector<double> basis(static_cast<size_t>(maxRank) * s);
+    std::vector<double> coef(static_cast<size_t>(R) * maxRank, 0.0);
+    // The multiple is taken at the basis row's largest entry (its index kept with it), then checked
+    // on every entry.
+    std::vector<int> pivot(maxRank);
+    auto place = [&](const double* k, double kmax, double* Bc, int& rc, int limit, double& f) {
+        const double tol = 1e-13 * kmax;
+        for (int j = 0; j < rc; ++j) {
+            const double* b = Bc + static_cast<size_t>(j) * s;
+            f = k[pivot[j]] / b[pivot[j]];
+            int i = 0;
+            while (i < s && std::abs(k[i] - f * b[i]) <= tol) ++i;
+            if (i == s) return j;
+        }
+        if (rc == limit) return -1;
+        std::copy(k, k + s, Bc + static_cast<size_t>(rc) * s);
+        int piv = 0;
+        for (int i = 1; i < s; ++i)
+            if (std::abs(k[i]) > std::abs(k[piv])) piv = i;
+        pivot[rc] = piv;
+        f = 1;
+        return rc++;
+    };
+    // Blocks: consecutive components merged while their rows stay within `rank` basis rows, the
+    // largest number a single component needed so far (a term's rows that see only the shared
+    // unknowns — a denominator's bounds — are components of their own); the recurrence of V stays
+    // inside a component, so inside a block. A block with fewer basis rows pads with zero rows.
+    int rank = 0;
+    std::vector<double> bases;
+    bases.reserve(static_cast<size_t>(numComp) * 4 * s);
+    std::vector<int> blockRank;
+    blockStart_.assign(1, 0);
+    int rb = 0;  // basis rows of the open block
+    auto closeBlock = [&]() {
+        bases.insert(bases.end(), basis.begin(), basis.begin() + static_cast<size_t>(rb) * s);
+        blockRank.push_back(rb);
+    };
+    for (int c = 0; c < numComp; ++c) {
+        for (int attempt = 0; attempt < 2; ++attempt) {
+            // A failed attempt only appended basis rows beyond rb: dropping them restores the block.
+            const int limit = attempt == 0 ? std::max(rank, 1) : maxRank;
+            int rt = rb;
+            bool fits = true;
+            for (int q = compStart_[c]; q < compStart_[c + 1] && fits; ++q) {
+                const double* k = K12_.data() + static_cast<size_t>(q) * s;
+                double* cq = coef.data() + static_cast<size_t>(q) * maxRank;
+                std::fill(cq, cq + maxRank, 0.0);
+                double kmax = 0;
+                for (int i = 0; i < s; ++i) kmax = std::max(kmax, std::abs(k[i]));
+                double f = 0;
+                const int j = kmax == 0 ? -2 : place(k, kmax, basis.data(), rt, limit, f);  // −2: an ancestor's row
+                if (j == -1) fits = false;
+                else if (j >= 0) cq[j] = f;
+            }
+            if (fits) {
+                rb = rt;
+                rank = std::max(rank, rb);
+                break;
+            }
+            if (attempt == 1) return false;  // more than maxRank alone
+            // close the block (unless empty), retry this component in a new one
+            if (compStart_[c] > blockStart_.back()) {
+                closeBlock();
+                blockStart_.push_back(compStart_[c]);
+            }
+            rb = 0;
+        }
+    }
+    closeBlock();
+    if (rank == 0) return false;
+    blockStart_.push_back(R);
+    const int numBlocks = static_cast<int>(blockStart_.size()) - 1;
+    // Multiply-adds of one factorisation and four solves, full W against low rank (pulls: the
+    // recurrence of the rows).
+    const double pulls = pullStart_[R], rows = R, blocks = numBlocks, r = rank;
+    const double full = s * (rows + pulls) + rows * s * (s + 1) / 2 + 4 * 2 * rows * s;
+    const double low = r * (rows + pulls) + rows * r * (r + 1) / 2 + blocks * (r * r * s + r * s * (s + 1) / 2) +
+                       4 * 2 * (rows * r + blocks * r * s);
+    if (!(low < 0.8 * full)) return false;
+    rank_ = rank;
+    M_.resize(R, rank);
+    for (int q = 0; q < R; ++q)
+        for (int j = 0; j < rank; ++j) M_(q, j) = coef[static_cast<size_t>(q) * maxRank + j];
+    B_.setZero(static_cast<Eigen::Index>(numBlocks) * rank, s);
+    const double* from = bases.data();
+    for (int b = 0; b < numBlocks; ++b) {
+        std::copy(from, from + static_cast<size_t>(blockRank[b]) * s, B_.data() + static_cast<size_t>(b) * rank * s);
+        from += static_cast<size_t>(blockRank[b]) * s;
+    }
+    return true;
 }
 
 int BlockLdl::nonzerosL() const {
-    return sparse_.nonzerosL() + static_cast<int>(rows_.size()) * s_ + s_ * (s_ - 1) / 2;
+    const int coupling = lowRank_ ? static_cast<int>(V_.size() + B_.size()) : static_cast<int>(rows_.size()) * s_;
+    return sparse_.nonzerosL() + coupling + s_ * (s_ - 1) / 2;
 }
 
 template <int S>
@@ -148,6 +272,123 @@ void BlockLdl::rowsAndSchur() {
     }
 }
 
+template <int S, int R>
+void BlockLdl::lowRankRowsAndSchur() {
+    // Per component: its rows of V = M − Σ_k L(r, k)·V(k, :) (the recurrence of rowsAndSchur, r wide),
+    // C = VᵀD₁⁻¹V over them (r×r), then S −= BᵀC B with the component's basis B (r×s).
+    const int s = S > 0 ? S : s_;
+    const int r = R > 0 ? R : rank_;
+    const std::vector<double>& Lx = sparse_.values();
+    const std::vector<double>& Dinv = sparse_.inverseDiagonal();
+    double* V = V_.data();
+    const double* M = M_.data();
+    double* Sd = S_.data();
+    constexpr int kMax = 32;  // r ≤ s/2 (findLowRank) and s ≤ 64 (KktSystem::setup)
+    double Cm[(R > 0 ? R : kMax) * (R > 0 ? R : kMax)];
+    double T[(R > 0 ? R : kMax) * (S > 0 ? S : 64)];
+    CV_DbgAssert(r <= (R > 0 ? R : kMax));
+    const int numComp = static_cast<int>(blockStart_.size()) - 1;
+    for (int c = 0; c < numComp; ++c) {
+        std::fill(Cm, Cm + r * r, 0.0);
+        for (int q = blockStart_[c]; q < blockStart_[c + 1]; ++q) {
+            // the row in a local copy (in registers for a fixed r), stored once when done: read back
+            // right after its stores it would wait on their forwarding
+            double vq[R > 0 ? R : kMax];
+            const double* mq = M + static_cast<size_t>(q) * r;
+            for (int j = 0; j < r; ++j) vq[j] = mq[j];
+            for (int t = pullStart_[q]; t < pullStart_[q + 1]; ++t) {
+                const double* vk = V + static_cast<size_t>(pullRow_[t]) * r;
+                const double lq = Lx[pullIdx_[t]];
+                for (int j = 0; j < r; ++j) vq[j] -= lq * vk[j];
+            }
+            std::copy(vq, vq + r, V + static_cast<size_t>(q) * r);
+            const double d = Dinv[rows_[q]];
+            dinvRows_[q] = d;
+            for (int a = 0; a < r; ++a) {
+                const double da = d * vq[a];
+                for (int b = 0; b <= a; ++b) Cm[a * r + b] += da * vq[b];
+            }
+        }
+        for (int a = 0; a < r; ++a)
+            for (int b = a + 1; b < r; ++b) Cm[a * r + b] = Cm[b * r + a];
+        // T = C B, then the lower part of S −= Bᵀ T
+        const double* Bc = B_.data() + static_cast<size_t>(c) * r * s;
+        for (int a = 0; a < r; ++a)
+            for (int i = 0; i < s; ++i) {
+                double t = 0;
+                for (int b = 0; b < r; ++b) t += Cm[a * r + b] * Bc[b * s + i];
+                T[a * s + i] = t;
+            }
+        for (int b = 0; b < s; ++b)
+            for (int a = b; a < s; ++a) {
+                double v = Sd[a + b * s];
+                for (int j = 0; j < r; ++j) v -= Bc[j * s + a] * T[j * s + b];
+                Sd[a + b * s] = v;
+            }
+    }
+}
+
+template <int S, int R, int C>
+void BlockLdl::lowRankSolveCoupling(double* const* v) const {
+    // solveCoupling with W = V B per block: x₂ −= Bᵀ(Vᵀx₁) and x₁ −= D₁⁻¹V(B x₂). Every multiply-add
+    // is an explicit fma, so that one vector and two get the same roundings whatever the compiler
+    // vectorises (solve2's promise).
+    const int s = S > 0 ? S : s_;
+    const int r = R > 0 ? R : rank_;
+    double local[C][S > 0 ? S : 1];
+    double* x2[C];
+    for (int c = 0; c < C; ++c) {
+        x2[c] = S > 0 ? local[c] : t2_.data() + c * s;
+        std::copy(v[c] + n1_, v[c] + n1_ + s, x2[c]);
+    }
+    double uLocal[C][R > 0 ? R : 1];
+    double* u[C];
+    for (int c = 0; c < C; ++c) u[c] = R > 0 ? uLocal[c] : u_.data() + c * r;
+    const double* V = V_.data();
+    const int numComp = static_cast<int>(blockStart_.size()) - 1;
+    for (int g = 0; g < numComp; ++g) {
+        for (int c = 0; c < C; ++c)
+            for (int j = 0; j < r; ++j) u[c][j] = 0;
+        for (int q = blockStart_[g]; q < blockStart_[g + 1]; ++q) {
+            const double* vq = V + static_cast<size_t>(q) * r;
+            for (int c = 0; c < C; ++c) {
+                const double xq = v[c][rows_[q]];
+                for (int j = 0; j < r; ++j) u[c][j] = std::fma(vq[j], xq, u[c][j]);
+            }
+        }
+        const double* Bg = B_.data() + static_cast<size_t>(g) * r * s;
+        for (int j = 0; j < r; ++j)
+            for (int i = 0; i < s; ++i)
+                for (int c = 0; c < C; ++c) x2[c][i] = std::fma(-Bg[j * s + i], u[c][j], x2[c][i]);
+    }
+    for (int k = 0; k < s; ++k)
+        for (int j = 0; j < k; ++j)
+            for (int c = 0; c < C; ++c) x2[c][k] = std::fma(-S_(k, j), x2[c][j], x2[c][k]);
+    for (int k = 0; k < s; ++k)
+        for (int c = 0; c < C; ++c) x2[c][k] *= D2inv_[k];
+    for (int k = s - 1; k >= 0; --k)
+        for (int j = k + 1; j < s; ++j)
+            for (int c = 0; c < C; ++c) x2[c][k] = std::fma(-S_(j, k), x2[c][j], x2[c][k]);
+    for (int g = 0; g < numComp; ++g) {
+        const double* Bg = B_.data() + static_cast<size_t>(g) * r * s;
+        for (int j = 0; j < r; ++j)
+            for (int c = 0; c < C; ++c) {
+                double t = 0;
+                for (int i = 0; i < s; ++i) t = std::fma(Bg[j * s + i], x2[c][i], t);
+                u[c][j] = t;
+            }
+        for (int q = blockStart_[g]; q < blockStart_[g + 1]; ++q) {
+            const double* vq = V + static_cast<size_t>(q) * r;
+            for (int c = 0; c < C; ++c) {
+                double t = 0;
+                for (int j = 0; j < r; ++j) t = std::fma(vq[j], u[c][j], t);
+                v[c][rows_[q]] = std::fma(-dinvRows_[q], t, v[c][rows_[q]]);
+            }
+        }
+    }
+    for (int c = 0; c < C; ++c) std::copy(x2[c], x2[c] + s, v[c] + n1_);
+}
+
 template <int S, int C>
 void BlockLdl::solveCoupling(double* const* v) const {
     // Each of the C vectors x (exactly the operations of one): x = (D₁⁻¹L₁₁⁻¹b₁, b₂) on entry;
@@ -189,6 +430,13 @@ void BlockLdl::solveCoupling(double* const* v) const {
 
 template <int C>
 void BlockLdl::solveCouplingAnySize(double* const* v) const {
+    if (lowRank_) {
+        if (s_ == 11 && rank_ == 3)
+            lowRankSolveCoupling<11, 3, C>(v);
+        else
+            lowRankSolveCoupling<0, 0, C>(v);
+        return;
+    }
     switch (s_) {  // fixed-size rows for the shapes that matter, as in factor()
     case 3: solveCoupling<3, C>(v); break;
     case 8: solveCoupling<8, C>(v); break;
@@ -206,12 +454,19 @@ int BlockLdl::factor(const std::vector<double>& Kx, const std::vector<int>& sign
     S_.setZero();
     for (size_t q = 0; q < idx22_.size(); ++q) S_(col22_[q], row22_[q]) = Kx[idx22_[q]];
     const int s = s_;
+    if (lowRank_) {
+        if (s == 11 && rank_ == 3)
+            lowRankRowsAndSchur<11, 3>();
+        else
+            lowRankRowsAndSchur<0, 0>();
+    } else {
     switch (s) {  // fixed-size rows for the shapes that matter (3: triangulation, 11: resection, 15: pose)
     case 3: rowsAndSchur<3>(); break;
     case 8: rowsAndSchur<8>(); break;
     case 11: rowsAndSchur<11>(); break;
     case 15: rowsAndSchur<15>(); break;
     default: rowsAndSchur<0>(); break;
+    }
     }
 
     // dense LDLᵀ of S in place: strictly lower part holds L₂₂, D₂⁻¹ separately
@@ -238,14 +493,17 @@ void BlockLdl::saveFactor() {
     // factor() overwrites all of W, D₁⁻¹ at its rows, S and D₂⁻¹: the exchanged storage needs no
     // clearing.
     sparse_.saveFactor();
-    if (savedW_.rows() != W_.rows() || savedW_.cols() != W_.cols() || savedS_.rows() != S_.rows()) {
+    if (savedW_.rows() != W_.rows() || savedW_.cols() != W_.cols() || savedS_.rows() != S_.rows() ||
+        savedV_.rows() != V_.rows() || savedV_.cols() != V_.cols()) {
         savedW_ = W_;
+        savedV_ = V_;
         savedDinvRows_ = dinvRows_;
         savedS_ = S_;
         savedD2inv_ = D2inv_;
         return;
     }
     W_.swap(savedW_);
+    V_.swap(savedV_);
     dinvRows_.swap(savedDinvRows_);
     S_.swap(savedS_);
     D2inv_.swap(savedD2inv_);
@@ -254,6 +512,7 @@ void BlockLdl::saveFactor() {
 void BlockLdl::restoreFactor() {
     sparse_.restoreFactor();
     W_.swap(savedW_);
+    V_.swap(savedV_);
     dinvRows_.swap(savedDinvRows_);
     S_.swap(savedS_);
     D2inv_.swap(savedD2inv_);

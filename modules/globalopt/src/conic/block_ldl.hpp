@@ -10,6 +10,14 @@
 // Row i of W can only be nonzero if i is a row of K₁₂ or an elimination-tree ancestor of one (the
 // forward solve only propagates along the tree), so only those rows are stored and visited: a
 // term's variables that do not touch the shared block cost nothing there.
+// Low-rank coupling: in the arrow shapes with many shared unknowns (resection: 11) a term's rows of
+// K₁₂ are multiples of a few rows — every cone row of a term sees the shared unknowns only through
+// its denominator and its two residuals, so ≤ 3 distinct directions against 11 columns. Per
+// component c of K₁₁ (one term), K₁₂ = M_c B_c with B_c the r basis rows; then W = V_c B_c with
+// V_c = L₁₁⁻¹M_c only r wide, the term's update of S is B_cᵀ(V_cᵀD₁⁻¹V_c)B_c, and the solves go
+// through B_c. setCoupling() finds the bases (rows proportional to within 1e-13 share one; the
+// factor is then of K₁₂ to that rounding, the caller's refinement against the true K covers it) and
+// keeps the full W where that costs less.
 // With s = 0 it is just the sparse factorisation.
 #pragma once
 
@@ -44,6 +52,8 @@ public:
     int size() const { return n_; }
     int trailing() const { return s_; }
     int nonzerosL() const;
+    /// Whether the last setCoupling() chose the low-rank coupling (see the top).
+    bool lowRankCoupling() const { return lowRank_; }
 
 private:
     // The loops over the stored rows of W, with the row length fixed at compile time for the shapes
@@ -57,6 +67,13 @@ private:
     void solveCoupling(double* const* v) const;
     template <int C>
     void solveCouplingAnySize(double* const* v) const;
+    /// The low-rank forms of rowsAndSchur and solveCoupling (rank R; 0: runtime rank_).
+    template <int S, int R>
+    void lowRankRowsAndSchur();
+    template <int S, int R, int C>
+    void lowRankSolveCoupling(double* const* v) const;
+    /// Finds each component's basis rows of K₁₂ (K12_ filled); false if the low rank does not pay.
+    bool findLowRank();
 
     int n_ = 0, s_ = 0, n1_ = 0;
     SparseLdl sparse_;
@@ -77,6 +94,15 @@ private:
     Eigen::MatrixXd savedS_;
     Eigen::VectorXd savedD2inv_;
     mutable std::vector<double> t2_;  // x₂ of solveCoupling<0, C> for C ≤ 2 vectors (2·s)
+    // Low-rank coupling (see the top): the components' ranges in rows_ (contiguous; empty if the
+    // order does not keep them so), the blocks' (runs of components sharing one basis), the common
+    // rank r (a block with fewer basis rows pads with zero rows), M (|rows_|×r), the bases (block b
+    // at rows b·r … b·r + r − 1), V = L₁₁⁻¹M.
+    bool lowRank_ = false;
+    int rank_ = 0;
+    std::vector<int> compStart_, blockStart_;
+    RowMatrix M_, B_, V_, savedV_;
+    mutable std::vector<double> u_;  // r·C scratch of lowRankSolveCoupling<_, 0, C>
 };
 
 }  // namespace conic
