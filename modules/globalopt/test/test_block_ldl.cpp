@@ -1,7 +1,9 @@
 // BlockLdl (the arrow-structured LDLᵀ of the KKT system) against a dense solve: with the full
 // coupling W and with the low-rank coupling it switches to when each term's coupling rows are
-// multiples of a few rows (block_ldl.hpp).
+// multiples of a few rows (block_ldl.hpp). And the shared set of small arrow problems
+// (kkt_order.hpp).
 #include "conic/block_ldl.hpp"
+#include "conic/kkt_order.hpp"
 #include "test_rng.hpp"
 
 #include <Eigen/Dense>
@@ -129,6 +131,31 @@ TEST(SocpBlockLdl, LowRankCouplingSolvesLikeTheDenseMatrix) {
     EXPECT_TRUE(lowRank);
     EXPECT_LT(solveError(rng, 20, 3, 2, &lowRank), 1e-10);
     EXPECT_FALSE(lowRank);  // too few shared unknowns to gain
+}
+
+}  // namespace
+
+namespace {
+
+TEST(SocpKktOrder, ConeCouplingColumnsAreTheOnesReachingThreeConeBlocks) {
+    // G (CSC) of 4 variables against 2 orthant rows and three SOC blocks of 3 rows (rows 2–4, 5–7,
+    // 8–10): column 0 reaches all three blocks, column 1 two of them (twice each), column 2 one
+    // block and the orthant, column 3 one block and both orthant rows (which do not count).
+    const std::vector<int> colStart = {0, 3, 7, 9, 12};
+    const std::vector<int> rowIndex = {2, 6, 9, 2, 3, 5, 7, 0, 4, 0, 1, 10};
+    std::vector<int> socOfRow(11, -1);
+    for (int i = 2; i < 11; ++i) socOfRow[i] = (i - 2) / 3;
+    const std::vector<char> shared =
+        cv::globalopt::conic::coneCouplingColumns(4, colStart.data(), rowIndex.data(), socOfRow, 20);
+    ASSERT_EQ(20u, shared.size());
+    EXPECT_EQ(1, shared[0]);
+    EXPECT_EQ(0, shared[1]);
+    EXPECT_EQ(0, shared[2]);
+    EXPECT_EQ(0, shared[3]);
+    for (int v = 4; v < 20; ++v) EXPECT_EQ(0, shared[v]) << v;
+    // none at all: empty
+    EXPECT_TRUE(cv::globalopt::conic::coneCouplingColumns(3, colStart.data() + 1, rowIndex.data(), socOfRow, 20)
+                    .empty());
 }
 
 }  // namespace

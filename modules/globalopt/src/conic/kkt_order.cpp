@@ -81,8 +81,26 @@ std::vector<int> arrowOrder(const Graph& pat, int n,
     return perm;
 }
 
+std::vector<char> coneCouplingColumns(int n, const int* colStart, const int* rowIndex,
+                                      const std::vector<int>& socOfRow, int N) {
+    std::vector<char> shared;
+    for (int j = 0; j < n; ++j) {
+        // the rows of a column ascend and a block's rows are consecutive: count the block changes
+        int blocks = 0, last = -1;
+        for (int k = colStart[j]; k < colStart[j + 1] && blocks < 3; ++k) {
+            const int b = socOfRow[rowIndex[k]];
+            if (b >= 0 && b != last) ++blocks, last = b;
+        }
+        if (blocks >= 3) {
+            if (shared.empty()) shared.assign(N, 0);
+            shared[j] = 1;
+        }
+    }
+    return shared;
+}
+
 std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
-                                 std::vector<char>& shared) {
+                                 std::vector<char>& shared, const std::vector<char>* given) {
     using Mask = unsigned long long;
     constexpr int kMaxComp = 64;
     const int N = pat.size();
@@ -91,7 +109,13 @@ std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
     if (N < 64) return {};
     const int* Pp = pat.start.data();
     const int* Pi = pat.index.data();
-    if (!markShared(pat, n, 12, 3, shared)) return {};  // the shared columns stand out by far
+    if (given) {
+        shared = *given;
+        const int numShared = static_cast<int>(std::count(shared.begin(), shared.end(), 1));
+        if (numShared == 0 || numShared > N / 4) return {};
+    } else if (!markShared(pat, n, 12, 3, shared)) {
+        return {};  // the shared columns stand out by far
+    }
     auto type = [&](int v) { return v < n ? 1 : (v < n + p ? 2 : 0); };  // 0 cone row, 1 variable, 2 equality
 
     std::vector<int> perm(N, -1), nodes, stack, local(N, -1);

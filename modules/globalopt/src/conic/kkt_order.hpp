@@ -33,8 +33,18 @@ std::vector<int> arrowOrder(const Graph& pat, int n,
 /// one of its cone rows, an equality row after all of its variables), with the nodes adjacent to the
 /// shared block (or filled towards it) taken last; components one after another, the shared nodes
 /// at the end. Empty if the pattern does not qualify (the caller falls back to minimum degree).
+/// With `given`, those are the shared nodes (instead of the high-degree columns).
 std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
-                                 std::vector<char>& shared);
+                                 std::vector<char>& shared, const std::vector<char>* given = nullptr);
+
+/// The x-columns (of the n variables) that touch at least 3 second-order cone blocks, as a shared
+/// set for localArrowOrder: in a small arrow problem the unknowns a few terms share need not stand
+/// out by degree (resection with 6 points: most of them touch 6–8 rows, like the terms' own
+/// variables), but each of them reaches into the cone blocks of several terms, and a term's own
+/// variable only into its own. colStart/rowIndex: G in CSC; socOfRow[i]: the SOC block of cone row
+/// i, −1 on the orthant. Empty if there are none.
+std::vector<char> coneCouplingColumns(int n, const int* colStart, const int* rowIndex,
+                                      const std::vector<int>& socOfRow, int N);
 
 /// Makes an elimination order safe for the quasi-definite KKT matrix: a variable pivot is only δ
 /// until a cone row touching it has been eliminated, and an equality row only −δ until the

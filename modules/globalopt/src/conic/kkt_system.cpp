@@ -103,6 +103,15 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     std::vector<char> shared;
     // The arrow structure with small terms: ordered term by term, no global minimum degree.
     std::vector<int> local = localArrowOrder(pat, n_, p_, shared);
+    if (local.empty() && cones.numSoc() >= 3) {
+        // the shared unknowns of a small arrow problem need not stand out by degree; they do by
+        // the cone blocks they reach (coneCouplingColumns)
+        std::vector<int> socOfRow(m_, -1);
+        for (int k = 0; k < cones.numSoc(); ++k)
+            std::fill_n(socOfRow.begin() + cones.socStart(k), cones.socSize(k), k);
+        const std::vector<char> coupling = coneCouplingColumns(n_, Gp, Gi, socOfRow, dim_);
+        if (!coupling.empty()) local = localArrowOrder(pat, n_, p_, shared, &coupling);
+    }
     if (!local.empty()) {
         if (!isStableOrder(pat, n_, p_, local)) local = stableOrder(pat, n_, p_, local);  // built stable
         int first = dim_;
