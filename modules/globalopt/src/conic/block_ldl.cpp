@@ -97,6 +97,7 @@ void BlockLdl::analyse(int n, const std::vector<int>& colStart, const std::vecto
     dinvRows_.assign(R, 0.0);
     S_.setZero(s_, s_);
     D2inv_.setZero(s_);
+    denseScratch_.assign(2 * static_cast<size_t>(s_), 0.0);
     t2_.assign(2 * s_, 0.0);
 }
 
@@ -219,6 +220,20 @@ int BlockLdl::nonzerosL() const {
     return sparse_.nonzerosL() + coupling + s_ * (s_ - 1) / 2;
 }
 
+template <int N>
+void BlockLdl::recurrenceRow(int q, const double* start, const double* rows, int width, double* out) const {
+    // out is a local array (in registers for a fixed N): a row read back right after its stores
+    // would wait on their forwarding
+    const int w = N > 0 ? N : width;
+    const std::vector<double>& Lx = sparse_.values();
+    for (int j = 0; j < w; ++j) out[j] = start[j];
+    for (int t = pullStart_[q]; t < pullStart_[q + 1]; ++t) {
+        const double* rk = rows + static_cast<size_t>(pullRow_[t]) * w;
+        const double lq = Lx[pullIdx_[t]];
+        for (int j = 0; j < w; ++j) out[j] -= lq * rk[j];
+    }
+}
+
 template <int S>
 void BlockLdl::rowsAndSchur() {
     // Row r of W = K₁₂(r, :) − Σ_k L(r, k)·W(k, :), the k ascending: the same operations, in the same
@@ -227,21 +242,15 @@ void BlockLdl::rowsAndSchur() {
     // rank-one terms (the same sums as one row at a time).
     constexpr int kRows = 4;
     const int s = S > 0 ? S : s_;
-    const std::vector<double>& Lx = sparse_.values();
     const std::vector<double>& Dinv = sparse_.inverseDiagonal();
     double* W = W_.data();
     double* Sd = S_.data();
     const int R = static_cast<int>(rows_.size());
     const double* K12 = K12_.data();
     auto buildRow = [&](int r) {
-        double* wr = W + static_cast<size_t>(r) * s;
-        const double* kr = K12 + static_cast<size_t>(r) * s;
-        for (int c = 0; c < s; ++c) wr[c] = kr[c];
-        for (int q = pullStart_[r]; q < pullStart_[r + 1]; ++q) {
-            const double* wk = W + static_cast<size_t>(pullRow_[q]) * s;
-            const double lq = Lx[pullIdx_[q]];
-            for (int c = 0; c < s; ++c) wr[c] -= lq * wk[c];
-        }
+        double wr[S > 0 ? S : 64];  // s ≤ 64 (KktSystem::setup)
+        recurrenceRow<S>(r, K12 + static_cast<size_t>(r) * s, W, s, wr);
+        std::copy(wr, wr + s, W + static_cast<size_t>(r) * s);
         dinvRows_[r] = Dinv[rows_[r]];
     };
     int k = 0;
@@ -278,7 +287,6 @@ void BlockLdl::lowRankRowsAndSchur() {
     // C = VᵀD₁⁻¹V over them (r×r), then S −= BᵀC B with the component's basis B (r×s).
     const int s = S > 0 ? S : s_;
     const int r = R > 0 ? R : rank_;
-    const std::vector<double>& Lx = sparse_.values();
     const std::vector<double>& Dinv = sparse_.inverseDiagonal();
     double* V = V_.data();
     const double* M = M_.data();
@@ -291,16 +299,8 @@ void BlockLdl::lowRankRowsAndSchur() {
     for (int c = 0; c < numComp; ++c) {
         std::fill(Cm, Cm + r * r, 0.0);
         for (int q = blockStart_[c]; q < blockStart_[c + 1]; ++q) {
-            // the row in a local copy (in registers for a fixed r), stored once when done: read back
-            // right after its stores it would wait on their forwarding
             double vq[R > 0 ? R : kMax];
-            const double* mq = M + static_cast<size_t>(q) * r;
-            for (int j = 0; j < r; ++j) vq[j] = mq[j];
-            for (int t = pullStart_[q]; t < pullStart_[q + 1]; ++t) {
-                const double* vk = V + static_cast<size_t>(pullRow_[t]) * r;
-                const double lq = Lx[pullIdx_[t]];
-                for (int j = 0; j < r; ++j) vq[j] -= lq * vk[j];
-            }
+            recurrenceRow<R>(q, M + static_cast<size_t>(q) * r, V, r, vq);
             std::copy(vq, vq + r, V + static_cast<size_t>(q) * r);
             const double d = Dinv[rows_[q]];
             dinvRows_[q] = d;
@@ -326,6 +326,21 @@ void BlockLdl::lowRankRowsAndSchur() {
                 Sd[a + b * s] = v;
             }
     }
+}
+
+template <int S, int C>
+void BlockLdl::solveSchur(double* const* x2) const {
+    // x₂ ← L₂₂⁻ᵀD₂⁻¹L₂₂⁻¹x₂ for each of the C vectors, with explicit fma (one vector and two get the
+    // same roundings)
+    const int s = S > 0 ? S : s_;
+    for (int k = 0; k < s; ++k)
+        for (int j = 0; j < k; ++j)
+            for (int c = 0; c < C; ++c) x2[c][k] = std::fma(-S_(k, j), x2[c][j], x2[c][k]);
+    for (int k = 0; k < s; ++k)
+        for (int c = 0; c < C; ++c) x2[c][k] *= D2inv_[k];
+    for (int k = s - 1; k >= 0; --k)
+        for (int j = k + 1; j < s; ++j)
+            for (int c = 0; c < C; ++c) x2[c][k] = std::fma(-S_(j, k), x2[c][j], x2[c][k]);
 }
 
 template <int S, int R, int C>
@@ -361,14 +376,7 @@ void BlockLdl::lowRankSolveCoupling(double* const* v) const {
             for (int i = 0; i < s; ++i)
                 for (int c = 0; c < C; ++c) x2[c][i] = std::fma(-Bg[j * s + i], u[c][j], x2[c][i]);
     }
-    for (int k = 0; k < s; ++k)
-        for (int j = 0; j < k; ++j)
-            for (int c = 0; c < C; ++c) x2[c][k] = std::fma(-S_(k, j), x2[c][j], x2[c][k]);
-    for (int k = 0; k < s; ++k)
-        for (int c = 0; c < C; ++c) x2[c][k] *= D2inv_[k];
-    for (int k = s - 1; k >= 0; --k)
-        for (int j = k + 1; j < s; ++j)
-            for (int c = 0; c < C; ++c) x2[c][k] = std::fma(-S_(j, k), x2[c][j], x2[c][k]);
+    solveSchur<S, C>(x2);
     for (int g = 0; g < numComp; ++g) {
         const double* Bg = B_.data() + static_cast<size_t>(g) * r * s;
         for (int j = 0; j < r; ++j)
@@ -410,14 +418,7 @@ void BlockLdl::solveCoupling(double* const* v) const {
         for (int i = 0; i < s; ++i)
             for (int c = 0; c < C; ++c) x2[c][i] -= wk[i] * xk[c];
     }
-    for (int k = 0; k < s; ++k)
-        for (int j = 0; j < k; ++j)
-            for (int c = 0; c < C; ++c) x2[c][k] -= S_(k, j) * x2[c][j];
-    for (int k = 0; k < s; ++k)
-        for (int c = 0; c < C; ++c) x2[c][k] *= D2inv_[k];
-    for (int k = s - 1; k >= 0; --k)
-        for (int r = k + 1; r < s; ++r)
-            for (int c = 0; c < C; ++c) x2[c][k] -= S_(r, k) * x2[c][r];
+    solveSchur<S, C>(x2);
     for (size_t k = 0; k < rows_.size(); ++k) {
         const double* wk = W + k * s;
         double t[C] = {};
@@ -469,22 +470,28 @@ int BlockLdl::factor(const std::vector<double>& Kx, const std::vector<int>& sign
     }
     }
 
-    // dense LDLᵀ of S in place: strictly lower part holds L₂₂, D₂⁻¹ separately
+    // dense LDLᵀ of S in place: strictly lower part holds L₂₂, D₂⁻¹ separately. Row k of L·D first
+    // (t_j = L(k, j)·d_j), so that no division is left in the loops.
+    double* d2 = denseScratch_.data();
+    double* t = d2 + s;
     for (int k = 0; k < s; ++k) {
         double dk = S_(k, k);
-        for (int j = 0; j < k; ++j) dk -= S_(k, j) * S_(k, j) / D2inv_[j];
+        for (int j = 0; j < k; ++j) {
+            t[j] = S_(k, j) * d2[j];
+            dk -= S_(k, j) * t[j];
+        }
         const int sg = sign[n1_ + k];
         if (!(dk * sg > eps)) {
             dk = sg * delta;
             ++replaced;
         }
+        d2[k] = dk;
         D2inv_[k] = 1 / dk;
         for (int r = k + 1; r < s; ++r) {
             double v = S_(r, k);
-            for (int j = 0; j < k; ++j) v -= S_(r, j) * S_(k, j) / D2inv_[j];
-            S_(r, k) = v;  // = L(r,k)·d_k for now
+            for (int j = 0; j < k; ++j) v -= S_(r, j) * t[j];
+            S_(r, k) = v * D2inv_[k];
         }
-        for (int r = k + 1; r < s; ++r) S_(r, k) *= D2inv_[k];
     }
     return replaced;
 }

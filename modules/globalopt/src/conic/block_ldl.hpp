@@ -62,11 +62,18 @@ private:
     /// S −= WᵀD₁⁻¹W four finished rows at a time, while they are still in cache.
     template <int S>
     void rowsAndSchur();
+    /// out ← start − Σ_k L(r, k)·row k of `rows` (width N, 0: runtime `width`) over the stored rows k
+    /// that stored row q pulls from: the recurrence of W = L₁₁⁻¹K₁₂ and of V = L₁₁⁻¹M.
+    template <int N>
+    void recurrenceRow(int q, const double* start, const double* rows, int width, double* out) const;
     /// The coupling part of solve() on C vectors at once (solve: 1, solve2: 2).
     template <int S, int C>
     void solveCoupling(double* const* v) const;
     template <int C>
     void solveCouplingAnySize(double* const* v) const;
+    /// The dense part of both coupling solves: x₂ ← S⁻¹x₂ with S's factor, on C vectors.
+    template <int S, int C>
+    void solveSchur(double* const* x2) const;
     /// The low-rank forms of rowsAndSchur and solveCoupling (rank R; 0: runtime rank_).
     template <int S, int R>
     void lowRankRowsAndSchur();
@@ -89,6 +96,7 @@ private:
     std::vector<double> dinvRows_;                // D₁⁻¹ at the stored rows
     Eigen::MatrixXd S_;                           // Schur complement (lower part), then its unit-lower factor
     Eigen::VectorXd D2inv_;
+    std::vector<double> denseScratch_;            // factor()'s D₂ and one row of L₂₂D₂ (2·s)
     RowMatrix savedW_;                            // the dense part of the factor set aside by saveFactor()
     std::vector<double> savedDinvRows_;
     Eigen::MatrixXd savedS_;
