@@ -221,7 +221,8 @@ int BlockLdl::nonzerosL() const {
 }
 
 template <int N>
-void BlockLdl::recurrenceRow(int q, const double* start, const double* rows, int width, double* out) const {
+[[gnu::always_inline]] inline void BlockLdl::recurrenceRow(int q, const double* start, const double* rows, int width,
+                                                           double* out) const {
     // out is a local array (in registers for a fixed N): a row read back right after its stores
     // would wait on their forwarding
     const int w = N > 0 ? N : width;

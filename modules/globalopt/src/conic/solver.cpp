@@ -30,6 +30,8 @@ Status Solver::solve() {
     info.factorNonzeros = nnzL;
 
     const auto tStart = Clock::now();
+    const std::uint64_t tick0 = phaseTicks();
+    std::uint64_t ticksScaling = 0, ticksKkt = 0;  // the phases, in phaseTicks()
     const long factor0 = d.kkt.factorizations(), solve0 = d.kkt.triangularSolves();
     const double nu = d.cones.degree();
     if (!(st.warmStart && d.warmPoint()))
@@ -108,13 +110,13 @@ Status Solver::solve() {
             }
 
             // --- scaling and factorisation
-            auto t0 = Clock::now();
+            const std::uint64_t t0 = phaseTicks();
             if (!d.cones.updateScaling(d.s.data(), d.z.data())) {
                 status = Status::NUMERICAL_ERROR;
                 break;
             }
-            auto t1 = Clock::now();
-            info.timeScaling += seconds(t0, t1);
+            const std::uint64_t t1 = phaseTicks();
+            ticksScaling += t1 - t0;
             d.rhs.head(d.n) = -d.cI;  // K·sol1 = (−c, b, h): the direction of τ
             d.rhs.segment(d.n, d.p) = d.bI;
             d.rhs.segment(d.n + d.p, d.m) = d.h;
@@ -125,8 +127,8 @@ Status Solver::solve() {
             d.directionRhs(1.0, d.dsCorr, d.rhsB);
             d.factorAndSolve(false, d.mu > d.refineBelowMu ? -1 : st.refineSteps, info, true);
             d.directionFinish(1.0, d.tau * d.kappa, true);
-            auto t2 = Clock::now();
-            info.timeKkt += seconds(t1, t2);
+            const std::uint64_t t2 = phaseTicks();
+            ticksKkt += t2 - t1;
             const double alphaAff = d.stepLength(1.0);
             const double sigma = std::pow(std::max(0.0, std::min(1.0, 1 - alphaAff)), 3);
 
@@ -138,11 +140,11 @@ Status Solver::solve() {
             // − σμe: the identity's zeros would subtract σμ·0 = +0 (σμ > 0), which changes nothing
             d.cones.shift(d.dsCorr.data(), -(sigma * mu));
             const double dkappaTarget = d.tau * d.kappa + d.dkappa * d.dtau - sigma * mu;
-            auto t3 = Clock::now();
-            info.timeScaling += seconds(t2, t3);
+            const std::uint64_t t3 = phaseTicks();
+            ticksScaling += t3 - t2;
             d.direction(1 - sigma, d.dsCorr, dkappaTarget);
-            auto t4 = Clock::now();
-            info.timeKkt += seconds(t3, t4);
+            const std::uint64_t t4 = phaseTicks();
+            ticksKkt += t4 - t3;
 
             // --- step length and update
             const double alpha = st.stepFraction * d.stepLength(1.0 / st.stepFraction);
@@ -159,7 +161,7 @@ Status Solver::solve() {
                 }
                 a *= 0.5;
             }
-            info.timeScaling += seconds(t4, Clock::now());
+            ticksScaling += phaseTicks() - t4;
             if (st.verbose > 1)
                 std::printf("     alpha_aff %.3f sigma %.3f alpha %.3f (step %.3f)\n", alphaAff, sigma, a,
                             alpha);
@@ -202,7 +204,12 @@ Status Solver::solve() {
     d.finish(status);
     info.factorizations = static_cast<int>(d.kkt.factorizations() - factor0);
     info.triangularSolves = static_cast<int>(d.kkt.triangularSolves() - solve0);
-    info.timeTotal = seconds(tStart, Clock::now());
+    const auto tEnd = Clock::now();
+    const std::uint64_t tickEnd = phaseTicks();
+    info.timeTotal = seconds(tStart, tEnd);
+    const double perTick = tickEnd > tick0 ? info.timeTotal / static_cast<double>(tickEnd - tick0) : 0.0;
+    info.timeScaling = perTick * static_cast<double>(ticksScaling);
+    info.timeKkt = perTick * static_cast<double>(ticksKkt);
     return status;
 }
 

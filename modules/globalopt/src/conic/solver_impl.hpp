@@ -14,7 +14,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#if defined(__x86_64__) || defined(__i386__)
+#include <x86intrin.h>
+#endif
 
 namespace cv {
 namespace globalopt {
@@ -25,6 +29,18 @@ namespace detail {
 using Clock = std::chrono::steady_clock;
 inline double seconds(Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double>(b - a).count();
+}
+
+/// The phase clock of the main loop: the time-stamp counter where there is one (a few ns to read,
+/// against ~25 ns for steady_clock on the VMs we run on, where six reads per iteration were ~2 % of
+/// a two-view triangulation's solve); solve() converts ticks to seconds with the rate steady_clock
+/// measures over the whole solve. Elsewhere steady_clock's own count.
+inline std::uint64_t phaseTicks() {
+#if defined(__x86_64__) || defined(__i386__)
+    return __rdtsc();
+#else
+    return static_cast<std::uint64_t>(Clock::now().time_since_epoch().count());
+#endif
 }
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
