@@ -34,6 +34,10 @@ target_compile_options(opencv_globalopt PRIVATE
 # errno; their arguments are never negative, and the roots are the same correctly rounded ones.
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/conic/equilibration.cpp PROPERTIES
     COMPILE_OPTIONS $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
+# The size-specialised cone kernels spell out the multiply-adds cones.cpp's loops fuse; the
+# compiler must fuse no others (cone_kernels.cpp).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/conic/cone_kernels.cpp PROPERTIES
+    COMPILE_OPTIONS $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
 
 # Tests, the binding and the samples reach the internal layers (conic, bnb, ...) through this.
 add_library(opencv_globalopt_internal INTERFACE)

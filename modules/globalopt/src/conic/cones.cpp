@@ -1,8 +1,11 @@
 #include "cones.hpp"
 
+#include "cone_kernels.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace cv {
 namespace globalopt {
@@ -55,27 +58,15 @@ double socStep(const double* u, const double* du, double uDet, int d, double alp
     if (d == 1) return alpha;
     const double a = det(du, d);
     const double b = 2 * (u[0] * du[0] - dot(u + 1, du + 1, d - 1));
-    const double c = std::max(0.0, uDet);
-    if (c == 0) return 0;
-    double disc = b * b - 4 * a * c;
-    // q(α) = aα² + bα + c > 0 for all α ≥ 0 when a, b ≥ 0, or when a > 0 and there is no real root.
-    if ((a >= 0 && b >= 0) || (a > 0 && disc < 0)) return alpha;
-    disc = std::max(disc, 0.0);  // a < 0 has a positive root: a negative disc is rounding
-    double root;
-    if (a == 0) {
-        root = -c / b;  // b < 0 here
-    } else {
-        const double t = -0.5 * (b + std::copysign(std::sqrt(disc), b));
-        root = std::numeric_limits<double>::infinity();
-        if (t != 0) {
-            const double r1 = c / t, r2 = t / a;
-            if (r1 > 0) root = r1;
-            if (r2 > 0) root = std::min(root, r2);
-        } else {
-            root = std::sqrt(-c / a);  // b = 0, a < 0
-        }
-    }
-    return std::min(alpha, root);
+    return socStepRoot(alpha, a, b, std::max(0.0, uDet));
+}
+
+/// out ← W v on one SOC block, W = η·W̄ with w̄ at w (out may not alias v).
+void socW(const double* w, double eta, const double* v, double* out, int d) {
+    const double w1v1 = dot(w + 1, v + 1, d - 1);
+    const double f = v[0] + w1v1 / (1 + w[0]);
+    out[0] = eta * (w[0] * v[0] + w1v1);
+    for (int i = 1; i < d; ++i) out[i] = eta * (v[i] + f * w[i]);
 }
 
 }  // namespace
@@ -87,6 +78,9 @@ ConeSet::ConeSet(int nonneg, const std::vector<int>& socSizes) : nonneg_(nonneg)
     socStart_.reserve(socSizes.size());
     socSize_.reserve(socSizes.size());
     for (int d : socSizes) {
+        const int k = static_cast<int>(socStart_.size());
+        if (socRuns_.empty() || socRuns_.back().size != d) socRuns_.push_back({k, k, d});
+        ++socRuns_.back().end;
         socStart_.push_back(rows_);
         socSize_.push_back(d);
         rows_ += d;
@@ -96,6 +90,23 @@ ConeSet::ConeSet(int nonneg, const std::vector<int>& socSizes) : nonneg_(nonneg)
     sDet_.assign(socSizes.size(), 1.0);
     zDet_.assign(socSizes.size(), 1.0);
     lambda_.assign(rows_, 0.0);
+}
+
+template <class Fixed, class Generic>
+bool ConeSet::allRuns(Fixed&& fixed, Generic&& generic) const {
+    for (const SocRun& run : socRuns_) {
+        const int o = socStart_[run.first], n = run.end - run.first;
+        bool ok = true;
+        if (run.size == 3) {
+            ok = fixed(std::integral_constant<int, 3>(), run.first, o, n);
+        } else if (run.size == 4) {
+            ok = fixed(std::integral_constant<int, 4>(), run.first, o, n);
+        } else {
+            for (int k = run.first; ok && k < run.end; ++k) ok = generic(k);
+        }
+        if (!ok) return false;
+    }
+    return true;
 }
 
 void ConeSet::setIdentity(double* u) const {
@@ -122,19 +133,25 @@ void ConeSet::shift(double* u, double alpha) const {
 bool ConeSet::interior(const double* u) const {
     for (int i = 0; i < nonneg_; ++i)
         if (!(u[i] > 0)) return false;
-    for (size_t k = 0; k < socStart_.size(); ++k) {
-        const double* a = u + socStart_[k];
-        if (!(a[0] > 0) || !(lorentzDet(a, socSize_[k]) > 0)) return false;
-    }
-    return true;
+    return allRuns(
+        [&](auto D, int, int o, int n) { return socInteriorRun<decltype(D)::value>(u + o, n); },
+        [&](int k) {
+            const double* a = u + socStart_[k];
+            return a[0] > 0 && lorentzDet(a, socSize_[k]) > 0;
+        });
 }
 
 bool ConeSet::updateScaling(const double* s, const double* z) {
-    for (int i = 0; i < nonneg_; ++i) {  // λ = W z is applyW's, at the end
+    for (int i = 0; i < nonneg_; ++i) {
         if (!(s[i] > 0) || !(z[i] > 0)) return false;
         w_[i] = std::sqrt(s[i] / z[i]);
+        lambda_[i] = w_[i] * z[i];  // λ = W z
     }
-    for (size_t k = 0; k < socStart_.size(); ++k) {
+    auto fixed = [&](auto D, int k0, int o, int n) {
+        return socScalingRun<decltype(D)::value>(s + o, z + o, w_.data() + o, &eta_[k0],
+                                                 &sDet_[k0], &zDet_[k0], lambda_.data() + o, n);
+    };
+    auto generic = [&](int k) {
         const int o = socStart_[k], d = socSize_[k];
         const double* sk = s + o;
         const double* zk = z + o;
@@ -158,105 +175,136 @@ bool ConeSet::updateScaling(const double* s, const double* z) {
         // Re-normalise w̄ to unit Lorentz norm (w̄₀ = √(1 + ‖w̄₁‖²)) against rounding.
         w[0] = std::sqrt(1 + dot(w + 1, w + 1, d - 1));
         eta_[k] = std::sqrt(ss / zs);
-    }
-    applyW(z, lambda_.data());
-    return true;
+        socW(w, eta_[k], zk, zbar, d);
+        return true;
+    };
+    return allRuns(fixed, generic);
 }
 
 void ConeSet::applyW(const double* v, double* out) const {
     for (int i = 0; i < nonneg_; ++i) out[i] = w_[i] * v[i];
-    for (size_t k = 0; k < socStart_.size(); ++k) {
-        const int o = socStart_[k], d = socSize_[k];
-        const double* w = w_.data() + o;
-        const double* vk = v + o;
-        double* ok = out + o;
-        const double eta = eta_[k];
-        const double w1v1 = dot(w + 1, vk + 1, d - 1);
-        const double f = vk[0] + w1v1 / (1 + w[0]);
-        ok[0] = eta * (w[0] * vk[0] + w1v1);
-        for (int i = 1; i < d; ++i) ok[i] = eta * (vk[i] + f * w[i]);
-    }
+    allRuns(
+        [&](auto D, int k0, int o, int n) {
+            socWRun<decltype(D)::value>(w_.data() + o, &eta_[k0], v + o, out + o, n);
+            return true;
+        },
+        [&](int k) {
+            const int o = socStart_[k];
+            socW(w_.data() + o, eta_[k], v + o, out + o, socSize_[k]);
+            return true;
+        });
 }
 
 void ConeSet::applyWinv(const double* v, double* out) const {
     for (int i = 0; i < nonneg_; ++i) out[i] = v[i] / w_[i];
-    for (size_t k = 0; k < socStart_.size(); ++k) {
-        const int o = socStart_[k], d = socSize_[k];
-        const double* w = w_.data() + o;
-        const double* vk = v + o;
-        double* ok = out + o;
-        const double ieta = 1 / eta_[k];
-        const double w1v1 = dot(w + 1, vk + 1, d - 1);
-        const double f = -vk[0] + w1v1 / (1 + w[0]);
-        ok[0] = ieta * (w[0] * vk[0] - w1v1);
-        for (int i = 1; i < d; ++i) ok[i] = ieta * (vk[i] + f * w[i]);
-    }
+    allRuns(
+        [&](auto D, int k0, int o, int n) {
+            socWinvRun<decltype(D)::value>(w_.data() + o, &eta_[k0], v + o, out + o, n);
+            return true;
+        },
+        [&](int k) {
+            const int o = socStart_[k], d = socSize_[k];
+            const double* w = w_.data() + o;
+            const double* vk = v + o;
+            double* ok = out + o;
+            const double ieta = 1 / eta_[k];
+            const double w1v1 = dot(w + 1, vk + 1, d - 1);
+            const double f = -vk[0] + w1v1 / (1 + w[0]);
+            ok[0] = ieta * (w[0] * vk[0] - w1v1);
+            for (int i = 1; i < d; ++i) ok[i] = ieta * (vk[i] + f * w[i]);
+            return true;
+        });
 }
 
 void ConeSet::applyW2(const double* v, double* out) const {
     for (int i = 0; i < nonneg_; ++i) out[i] = w_[i] * w_[i] * v[i];
     // W̄² = 2 w̄ w̄ᵀ − J
-    for (size_t k = 0; k < socStart_.size(); ++k) {
-        const int o = socStart_[k], d = socSize_[k];
-        const double* w = w_.data() + o;
-        const double* vk = v + o;
-        double* ok = out + o;
-        const double e2 = eta_[k] * eta_[k];
-        const double wv = 2 * dot(w, vk, d);
-        ok[0] = e2 * (wv * w[0] - vk[0]);
-        for (int i = 1; i < d; ++i) ok[i] = e2 * (wv * w[i] + vk[i]);
-    }
+    allRuns(
+        [&](auto D, int k0, int o, int n) {
+            socW2Run<decltype(D)::value>(w_.data() + o, &eta_[k0], v + o, out + o, n);
+            return true;
+        },
+        [&](int k) {
+            const int o = socStart_[k], d = socSize_[k];
+            const double* w = w_.data() + o;
+            const double* vk = v + o;
+            double* ok = out + o;
+            const double e2 = eta_[k] * eta_[k];
+            const double wv = 2 * dot(w, vk, d);
+            ok[0] = e2 * (wv * w[0] - vk[0]);
+            for (int i = 1; i < d; ++i) ok[i] = e2 * (wv * w[i] + vk[i]);
+            return true;
+        });
 }
 
-void ConeSet::socW2Upper(int k, double* out) const {
-    const int o = socStart_[k], d = socSize_[k];
-    const double* w = w_.data() + o;
-    const double e2 = eta_[k] * eta_[k];
-    int p = 0;
-    for (int a = 0; a < d; ++a)
-        for (int b = a; b < d; ++b) {
-            double v = 2 * w[a] * w[b];
-            if (a == b) v += (a == 0 ? -1.0 : 1.0);
-            out[p++] = e2 * v;
-        }
+void ConeSet::socKktBlocks(double delta, const int* pos, double* kx) const {
+    allRuns(
+        [&](auto D, int k0, int o, int n) {
+            pos = socKktBlockRun<decltype(D)::value>(w_.data() + o, &eta_[k0], D, n, delta, pos, kx);
+            return true;
+        },
+        [&](int k) {
+            pos = socKktBlockRun<0>(w_.data() + socStart_[k], &eta_[k], socSize_[k], 1, delta, pos,
+                                    kx);
+            return true;
+        });
 }
 
 void ConeSet::product(const double* u, const double* v, double* out) const {
     for (int i = 0; i < nonneg_; ++i) out[i] = u[i] * v[i];
-    for (size_t k = 0; k < socStart_.size(); ++k) {
-        const int o = socStart_[k], d = socSize_[k];
-        const double* uk = u + o;
-        const double* vk = v + o;
-        double* ok = out + o;
-        const double u0 = uk[0], v0 = vk[0];
-        ok[0] = dot(uk, vk, d);
-        for (int i = 1; i < d; ++i) ok[i] = u0 * vk[i] + v0 * uk[i];
-    }
+    allRuns(
+        [&](auto D, int, int o, int n) {
+            socProductRun<decltype(D)::value>(u + o, v + o, out + o, n);
+            return true;
+        },
+        [&](int k) {
+            const int o = socStart_[k], d = socSize_[k];
+            const double* uk = u + o;
+            const double* vk = v + o;
+            double* ok = out + o;
+            const double u0 = uk[0], v0 = vk[0];
+            ok[0] = dot(uk, vk, d);
+            for (int i = 1; i < d; ++i) ok[i] = u0 * vk[i] + v0 * uk[i];
+            return true;
+        });
 }
 
 void ConeSet::inverseProduct(const double* u, const double* v, double* out) const {
     for (int i = 0; i < nonneg_; ++i) out[i] = v[i] / u[i];
-    for (size_t k = 0; k < socStart_.size(); ++k) {
-        const int o = socStart_[k], d = socSize_[k];
-        const double* uk = u + o;
-        const double* vk = v + o;
-        double* ok = out + o;
-        const double rho = lorentzDet(uk, d);
-        const double u1v1 = dot(uk + 1, vk + 1, d - 1);
-        const double o0 = (uk[0] * vk[0] - u1v1) / rho;
-        ok[0] = o0;
-        for (int i = 1; i < d; ++i) ok[i] = (vk[i] - o0 * uk[i]) / uk[0];
-    }
+    allRuns(
+        [&](auto D, int, int o, int n) {
+            socInverseProductRun<decltype(D)::value>(u + o, v + o, out + o, n);
+            return true;
+        },
+        [&](int k) {
+            const int o = socStart_[k], d = socSize_[k];
+            const double* uk = u + o;
+            const double* vk = v + o;
+            double* ok = out + o;
+            const double rho = lorentzDet(uk, d);
+            const double u1v1 = dot(uk + 1, vk + 1, d - 1);
+            const double o0 = (uk[0] * vk[0] - u1v1) / rho;
+            ok[0] = o0;
+            for (int i = 1; i < d; ++i) ok[i] = (vk[i] - o0 * uk[i]) / uk[0];
+            return true;
+        });
 }
 
 double ConeSet::stepLength(const double* s, const double* ds, const double* z, const double* dz,
                            double alphaMax) const {
     double alpha = orthantStep(z, dz, nonneg_, orthantStep(s, ds, nonneg_, alphaMax));
-    for (size_t k = 0; k < socStart_.size(); ++k) {
-        const int o = socStart_[k];
-        alpha = std::min(alpha, socStep(s + o, ds + o, sDet_[k], socSize_[k], alpha));
-        alpha = std::min(alpha, socStep(z + o, dz + o, zDet_[k], socSize_[k], alpha));
-    }
+    allRuns(
+        [&](auto D, int k0, int o, int n) {
+            alpha = socStepRun<decltype(D)::value>(s + o, ds + o, z + o, dz + o, &sDet_[k0],
+                                                   &zDet_[k0], n, alpha);
+            return true;
+        },
+        [&](int k) {
+            const int o = socStart_[k];
+            alpha = std::min(alpha, socStep(s + o, ds + o, sDet_[k], socSize_[k], alpha));
+            alpha = std::min(alpha, socStep(z + o, dz + o, zDet_[k], socSize_[k], alpha));
+            return true;
+        });
     return std::max(0.0, alpha);
 }
 

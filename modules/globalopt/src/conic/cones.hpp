@@ -42,8 +42,9 @@ public:
     void applyWinv(const double* v, double* out) const;
     /// out ← W² v.
     void applyW2(const double* v, double* out) const;
-    /// Entries of the block W² of SOC k, upper triangle, row by row (a ≤ b): d(d+1)/2 values.
-    void socW2Upper(int k, double* out) const;
+    /// kx[*pos++] ← the upper triangle, row by row (a ≤ b), of the block −(W² + δI) of each SOC
+    /// in turn: d(d+1)/2 values each, the KKT system's.
+    void socKktBlocks(double delta, const int* pos, double* kx) const;
     /// W² on orthant row i.
     double orthantW2(int i) const { return w_[i] * w_[i]; }
     const std::vector<double>& lambda() const { return lambda_; }
@@ -60,9 +61,21 @@ public:
     bool interior(const double* u) const;
 
 private:
+    // Consecutive SOCs of one size (a problem's cones usually fall into a few such runs): sizes 3
+    // and 4 go to cone_kernels.hpp a run at a time.
+    struct SocRun {
+        int first, end, size;  // cones first … end − 1
+    };
+    /// fixed(D, first, o, n) for each run of size D = 3 or 4 (D a std::integral_constant; o its
+    /// first row, n its cones), generic(k) for each cone k of the other runs, in order; stops at
+    /// the first false either returns and is then false.
+    template <class Fixed, class Generic>
+    bool allRuns(Fixed&& fixed, Generic&& generic) const;
+
     int nonneg_ = 0;
     int rows_ = 0;
     std::vector<int> socStart_, socSize_;
+    std::vector<SocRun> socRuns_;
     // Scaling: orthant w_i (first nonneg_ entries); SOC k: eta_[k] and w̄ stored at its rows in w_.
     std::vector<double> w_;
     std::vector<double> eta_;

@@ -40,15 +40,13 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     posDiagY_.resize(p_);
     posOrth_.resize(cones.nonneg());
     int numEntries = n_ + numA + numG + p_ + cones.nonneg();
-    int numSocEntries = 0, maxSoc = 0;
+    int numSocEntries = 0;
     for (int k = 0; k < cones.numSoc(); ++k) {
         const int d = cones.socSize(k);
         numSocEntries += d * (d + 1) / 2;
-        maxSoc = std::max(maxSoc, d * (d + 1) / 2);
     }
     numEntries += numSocEntries;
     posSoc_.resize(numSocEntries);
-    socW2_.assign(maxSoc, 0.0);
     auto forEachEntry = [&](auto&& f) {
         for (int j = 0; j < n_; ++j) f(j, j, posDiagX_[j]);
         for (int j = 0; j < n_; ++j)
@@ -188,14 +186,7 @@ void KktSystem::writeStaticReg() {
 void KktSystem::writeScaling(const ConeSet& cones) {
     writeStaticReg();
     for (int i = 0; i < cones.nonneg(); ++i) Kx_[posOrth_[i]] = -cones.orthantW2(i) - delta_;
-    const int* pos = posSoc_.data();
-    for (int k = 0; k < cones.numSoc(); ++k) {
-        cones.socW2Upper(k, socW2_.data());
-        const int d = cones.socSize(k);
-        int q = 0;
-        for (int a = 0; a < d; ++a)
-            for (int b = a; b < d; ++b, ++q) Kx_[*pos++] = -socW2_[q] - (a == b ? delta_ : 0.0);
-    }
+    cones.socKktBlocks(delta_, posSoc_.data(), Kx_.data());
 }
 
 void KktSystem::writeIdentity() {

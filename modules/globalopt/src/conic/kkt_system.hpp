@@ -115,7 +115,6 @@ private:
     std::vector<int> posA_, posG_;                   // entry of each A / G nonzero in Kx_
     std::vector<int> posDiagX_, posDiagY_, posOrth_; // diagonal entries
     std::vector<int> posSoc_;  // upper-triangle entries of the SOC blocks, cone after cone (row by row)
-    std::vector<double> socW2_;                      // scratch for one SOC block
     BlockLdl ldl_;
     std::vector<double> rhsPerm_, work_, res_, res2_, corr_;  // permuted order
     std::vector<double> rhsPermB_, workB_, resB_, res2B_, corrB_;  // the second system of solve2
