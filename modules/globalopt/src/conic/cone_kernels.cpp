@@ -65,9 +65,13 @@ double socStep(const double* u, const double* du, double uDet, double alpha) {
 }  // namespace
 
 template <int D>
-bool socScalingRun(const double* s, const double* z, double* w, double* eta, double* sDet,
-                   double* zDet, double* lambda, int n) {
-    for (int k = 0; k < n; ++k, s += D, z += D, w += D, lambda += D) {
+bool socScalingRun(const SocList& c, const double* s0, const double* z0, double* w0, double* eta,
+                   double* sDet, double* zDet, double* lambda0) {
+    for (int j = 0; j < c.n; ++j) {
+        const int k = c.cones[j], o = c.start[k];
+        const double* s = s0 + o;
+        const double* z = z0 + o;
+        double* w = w0 + o;
         const double sdet = det<D>(s), zdet = det<D>(z);
         if (!(s[0] > 0) || !(z[0] > 0) || !(sdet > 0) || !(zdet > 0)) return false;
         sDet[k] = sdet;
@@ -83,19 +87,26 @@ bool socScalingRun(const double* s, const double* z, double* w, double* eta, dou
         for (int i = 1; i < D; ++i) w[i] = (w[i] - zbar[i]) / (2 * gamma);
         w[0] = std::sqrt(1 + norm2Tail<D>(w));
         eta[k] = std::sqrt(ss / zs);
-        applyW<D>(w, eta[k], z, lambda);
+        applyW<D>(w, eta[k], z, lambda0 + o);
     }
     return true;
 }
 
 template <int D>
-void socWRun(const double* w, const double* eta, const double* v, double* out, int n) {
-    for (int k = 0, o = 0; k < n; ++k, o += D) applyW<D>(w + o, eta[k], v + o, out + o);
+void socWRun(const SocList& c, const double* w, const double* eta, const double* v, double* out) {
+    for (int j = 0; j < c.n; ++j) {
+        const int k = c.cones[j], o = c.start[k];
+        applyW<D>(w + o, eta[k], v + o, out + o);
+    }
 }
 
 template <int D>
-void socWinvRun(const double* w, const double* eta, const double* v, double* out, int n) {
-    for (int k = 0; k < n; ++k, w += D, v += D, out += D) {
+void socWinvRun(const SocList& c, const double* w0, const double* eta, const double* v0, double* out0) {
+    for (int j = 0; j < c.n; ++j) {
+        const int k = c.cones[j], o = c.start[k];
+        const double* w = w0 + o;
+        const double* v = v0 + o;
+        double* out = out0 + o;
         const double ieta = 1 / eta[k];
         const double w1v1 = dotTail<D>(w, v);
         const double f = w1v1 / (1 + w[0]) - v[0];
@@ -105,8 +116,12 @@ void socWinvRun(const double* w, const double* eta, const double* v, double* out
 }
 
 template <int D>
-void socW2Run(const double* w, const double* eta, const double* v, double* out, int n) {
-    for (int k = 0; k < n; ++k, w += D, v += D, out += D) {
+void socW2Run(const SocList& c, const double* w0, const double* eta, const double* v0, double* out0) {
+    for (int j = 0; j < c.n; ++j) {
+        const int k = c.cones[j], o = c.start[k];
+        const double* w = w0 + o;
+        const double* v = v0 + o;
+        double* out = out0 + o;
         const double e2 = eta[k] * eta[k];
         const double wv = 2 * dotAll<D>(w, v);
         out[0] = e2 * std::fma(wv, w[0], -v[0]);
@@ -115,8 +130,12 @@ void socW2Run(const double* w, const double* eta, const double* v, double* out, 
 }
 
 template <int D>
-void socProductRun(const double* u, const double* v, double* out, int n) {
-    for (int k = 0; k < n; ++k, u += D, v += D, out += D) {
+void socProductRun(const SocList& c, const double* u0, const double* v0, double* out0) {
+    for (int j = 0; j < c.n; ++j) {
+        const int o = c.start[c.cones[j]];
+        const double* u = u0 + o;
+        const double* v = v0 + o;
+        double* out = out0 + o;
         const double u0 = u[0], v0 = v[0];
         out[0] = dotAll<D>(u, v);
         for (int i = 1; i < D; ++i) out[i] = std::fma(u0, v[i], v0 * u[i]);
@@ -124,8 +143,12 @@ void socProductRun(const double* u, const double* v, double* out, int n) {
 }
 
 template <int D>
-void socInverseProductRun(const double* u, const double* v, double* out, int n) {
-    for (int k = 0; k < n; ++k, u += D, v += D, out += D) {
+void socInverseProductRun(const SocList& c, const double* u0, const double* v0, double* out0) {
+    for (int j = 0; j < c.n; ++j) {
+        const int o = c.start[c.cones[j]];
+        const double* u = u0 + o;
+        const double* v = v0 + o;
+        double* out = out0 + o;
         const double rho = det<D>(u);
         const double o0 = std::fma(u[0], v[0], -dotTail<D>(u, v)) / rho;
         out[0] = o0;
@@ -134,16 +157,19 @@ void socInverseProductRun(const double* u, const double* v, double* out, int n) 
 }
 
 template <int D>
-bool socInteriorRun(const double* u, int n) {
-    for (int k = 0; k < n; ++k, u += D)
+bool socInteriorRun(const SocList& c, const double* u0) {
+    for (int j = 0; j < c.n; ++j) {
+        const double* u = u0 + c.start[c.cones[j]];
         if (!(u[0] > 0) || !(det<D>(u) > 0)) return false;
+    }
     return true;
 }
 
 template <int D>
-double socStepRun(const double* s, const double* ds, const double* z, const double* dz,
-                  const double* sDet, const double* zDet, int n, double alpha) {
-    for (int k = 0, o = 0; k < n; ++k, o += D) {
+double socStepRun(const SocList& c, const double* s, const double* ds, const double* z, const double* dz,
+                  const double* sDet, const double* zDet, double alpha) {
+    for (int j = 0; j < c.n; ++j) {
+        const int k = c.cones[j], o = c.start[k];
         alpha = std::min(alpha, socStep<D>(s + o, ds + o, sDet[k], alpha));
         alpha = std::min(alpha, socStep<D>(z + o, dz + o, zDet[k], alpha));
     }
@@ -151,18 +177,20 @@ double socStepRun(const double* s, const double* ds, const double* z, const doub
 }
 
 template <int D>
-const int* socKktBlockRun(const double* w, const double* eta, int d, int n, double delta,
-                          const int* pos, double* kx) {
+void socKktBlockRun(const SocList& c, int d, const double* w0, const double* eta, const int* entry,
+                    double delta, const int* pos0, double* kx) {
     if (D > 0) d = D;
     // W̄² = 2 w̄ w̄ᵀ − J, the products rounded before the ±1 (as cones.cpp always had them).
-    for (int k = 0; k < n; ++k, w += d) {
+    for (int j = 0; j < c.n; ++j) {
+        const int k = c.cones[j];
+        const double* w = w0 + c.start[k];
+        const int* pos = pos0 + entry[k];
         const double e2 = eta[k] * eta[k];
         for (int a = 0; a < d; ++a) {
             kx[*pos++] = -(e2 * (2 * w[a] * w[a] + (a == 0 ? -1.0 : 1.0))) - delta;
             for (int b = a + 1; b < d; ++b) kx[*pos++] = -(e2 * (2 * w[a] * w[b]));
         }
     }
-    return pos;
 }
 
 double socStepRoot(double alpha, double a, double b, double c) {
@@ -189,23 +217,23 @@ double socStepRoot(double alpha, double a, double b, double c) {
 }
 
 #define GLOBALOPT_SOC_KERNELS(D)                                                                  \
-    template bool socScalingRun<D>(const double*, const double*, double*, double*, double*,     \
-                                   double*, double*, int);                                      \
-    template void socWRun<D>(const double*, const double*, const double*, double*, int);         \
-    template void socWinvRun<D>(const double*, const double*, const double*, double*, int);      \
-    template void socW2Run<D>(const double*, const double*, const double*, double*, int);        \
-    template void socProductRun<D>(const double*, const double*, double*, int);                  \
-    template void socInverseProductRun<D>(const double*, const double*, double*, int);           \
-    template bool socInteriorRun<D>(const double*, int);                                         \
-    template double socStepRun<D>(const double*, const double*, const double*, const double*,    \
-                                  const double*, const double*, int, double);                   \
-    template const int* socKktBlockRun<D>(const double*, const double*, int, int, double,        \
-                                          const int*, double*);
+    template bool socScalingRun<D>(const SocList&, const double*, const double*, double*, double*,     \
+                                   double*, double*, double*);                                  \
+    template void socWRun<D>(const SocList&, const double*, const double*, const double*, double*);     \
+    template void socWinvRun<D>(const SocList&, const double*, const double*, const double*, double*);  \
+    template void socW2Run<D>(const SocList&, const double*, const double*, const double*, double*);    \
+    template void socProductRun<D>(const SocList&, const double*, const double*, double*);              \
+    template void socInverseProductRun<D>(const SocList&, const double*, const double*, double*);       \
+    template bool socInteriorRun<D>(const SocList&, const double*);                                     \
+    template double socStepRun<D>(const SocList&, const double*, const double*, const double*,          \
+                                  const double*, const double*, const double*, double);         \
+    template void socKktBlockRun<D>(const SocList&, int, const double*, const double*, const int*,     \
+                                    double, const int*, double*);
 GLOBALOPT_SOC_KERNELS(3)
 GLOBALOPT_SOC_KERNELS(4)
 #undef GLOBALOPT_SOC_KERNELS
-template const int* socKktBlockRun<0>(const double*, const double*, int, int, double, const int*,
-                                      double*);
+template void socKktBlockRun<0>(const SocList&, int, const double*, const double*, const int*, double,
+                                const int*, double*);
 
 }  // namespace conic
 }  // namespace globalopt

@@ -77,13 +77,23 @@ ConeSet::ConeSet(int nonneg, const std::vector<int>& socSizes) : nonneg_(nonneg)
     rows_ = nonneg;
     socStart_.reserve(socSizes.size());
     socSize_.reserve(socSizes.size());
+    int entries = 0;
     for (int d : socSizes) {
-        const int k = static_cast<int>(socStart_.size());
-        if (socRuns_.empty() || socRuns_.back().size != d) socRuns_.push_back({k, k, d});
-        ++socRuns_.back().end;
         socStart_.push_back(rows_);
         socSize_.push_back(d);
+        socEntry_.push_back(entries);
         rows_ += d;
+        entries += d * (d + 1) / 2;
+    }
+    socOrder_.resize(socSizes.size());
+    for (size_t k = 0; k < socSizes.size(); ++k) socOrder_[k] = static_cast<int>(k);
+    std::sort(socOrder_.begin(), socOrder_.end(), [&](int a, int b) {
+        return socSizes[a] != socSizes[b] ? socSizes[a] < socSizes[b] : a < b;
+    });
+    for (int i = 0; i < static_cast<int>(socOrder_.size()); ++i) {
+        const int d = socSizes[socOrder_[i]];
+        if (socGroups_.empty() || socGroups_.back().size != d) socGroups_.push_back({d, i, i});
+        ++socGroups_.back().end;
     }
     w_.assign(rows_, 1.0);
     eta_.assign(socSizes.size(), 1.0);
@@ -93,16 +103,16 @@ ConeSet::ConeSet(int nonneg, const std::vector<int>& socSizes) : nonneg_(nonneg)
 }
 
 template <class Fixed, class Generic>
-bool ConeSet::allRuns(Fixed&& fixed, Generic&& generic) const {
-    for (const SocRun& run : socRuns_) {
-        const int o = socStart_[run.first], n = run.end - run.first;
+bool ConeSet::allGroups(Fixed&& fixed, Generic&& generic) const {
+    for (const SocGroup& g : socGroups_) {
+        const SocList list{socOrder_.data() + g.begin, g.end - g.begin, socStart_.data()};
         bool ok = true;
-        if (run.size == 3) {
-            ok = fixed(std::integral_constant<int, 3>(), run.first, o, n);
-        } else if (run.size == 4) {
-            ok = fixed(std::integral_constant<int, 4>(), run.first, o, n);
+        if (g.size == 3) {
+            ok = fixed(std::integral_constant<int, 3>(), list);
+        } else if (g.size == 4) {
+            ok = fixed(std::integral_constant<int, 4>(), list);
         } else {
-            for (int k = run.first; ok && k < run.end; ++k) ok = generic(k);
+            for (int i = g.begin; ok && i < g.end; ++i) ok = generic(socOrder_[i]);
         }
         if (!ok) return false;
     }
@@ -133,8 +143,8 @@ void ConeSet::shift(double* u, double alpha) const {
 bool ConeSet::interior(const double* u) const {
     for (int i = 0; i < nonneg_; ++i)
         if (!(u[i] > 0)) return false;
-    return allRuns(
-        [&](auto D, int, int o, int n) { return socInteriorRun<decltype(D)::value>(u + o, n); },
+    return allGroups(
+        [&](auto D, const SocList& c) { return socInteriorRun<decltype(D)::value>(c, u); },
         [&](int k) {
             const double* a = u + socStart_[k];
             return a[0] > 0 && lorentzDet(a, socSize_[k]) > 0;
@@ -147,9 +157,9 @@ bool ConeSet::updateScaling(const double* s, const double* z) {
         w_[i] = std::sqrt(s[i] / z[i]);
         lambda_[i] = w_[i] * z[i];  // λ = W z
     }
-    auto fixed = [&](auto D, int k0, int o, int n) {
-        return socScalingRun<decltype(D)::value>(s + o, z + o, w_.data() + o, &eta_[k0],
-                                                 &sDet_[k0], &zDet_[k0], lambda_.data() + o, n);
+    auto fixed = [&](auto D, const SocList& c) {
+        return socScalingRun<decltype(D)::value>(c, s, z, w_.data(), eta_.data(), sDet_.data(),
+                                                 zDet_.data(), lambda_.data());
     };
     auto generic = [&](int k) {
         const int o = socStart_[k], d = socSize_[k];
@@ -178,14 +188,14 @@ bool ConeSet::updateScaling(const double* s, const double* z) {
         socW(w, eta_[k], zk, zbar, d);
         return true;
     };
-    return allRuns(fixed, generic);
+    return allGroups(fixed, generic);
 }
 
 void ConeSet::applyW(const double* v, double* out) const {
     for (int i = 0; i < nonneg_; ++i) out[i] = w_[i] * v[i];
-    allRuns(
-        [&](auto D, int k0, int o, int n) {
-            socWRun<decltype(D)::value>(w_.data() + o, &eta_[k0], v + o, out + o, n);
+    allGroups(
+        [&](auto D, const SocList& c) {
+            socWRun<decltype(D)::value>(c, w_.data(), eta_.data(), v, out);
             return true;
         },
         [&](int k) {
@@ -197,9 +207,9 @@ void ConeSet::applyW(const double* v, double* out) const {
 
 void ConeSet::applyWinv(const double* v, double* out) const {
     for (int i = 0; i < nonneg_; ++i) out[i] = v[i] / w_[i];
-    allRuns(
-        [&](auto D, int k0, int o, int n) {
-            socWinvRun<decltype(D)::value>(w_.data() + o, &eta_[k0], v + o, out + o, n);
+    allGroups(
+        [&](auto D, const SocList& c) {
+            socWinvRun<decltype(D)::value>(c, w_.data(), eta_.data(), v, out);
             return true;
         },
         [&](int k) {
@@ -219,9 +229,9 @@ void ConeSet::applyWinv(const double* v, double* out) const {
 void ConeSet::applyW2(const double* v, double* out) const {
     for (int i = 0; i < nonneg_; ++i) out[i] = w_[i] * w_[i] * v[i];
     // W̄² = 2 w̄ w̄ᵀ − J
-    allRuns(
-        [&](auto D, int k0, int o, int n) {
-            socW2Run<decltype(D)::value>(w_.data() + o, &eta_[k0], v + o, out + o, n);
+    allGroups(
+        [&](auto D, const SocList& c) {
+            socW2Run<decltype(D)::value>(c, w_.data(), eta_.data(), v, out);
             return true;
         },
         [&](int k) {
@@ -238,23 +248,25 @@ void ConeSet::applyW2(const double* v, double* out) const {
 }
 
 void ConeSet::socKktBlocks(double delta, const int* pos, double* kx) const {
-    allRuns(
-        [&](auto D, int k0, int o, int n) {
-            pos = socKktBlockRun<decltype(D)::value>(w_.data() + o, &eta_[k0], D, n, delta, pos, kx);
+    allGroups(
+        [&](auto D, const SocList& c) {
+            socKktBlockRun<decltype(D)::value>(c, D, w_.data(), eta_.data(), socEntry_.data(), delta,
+                                               pos, kx);
             return true;
         },
         [&](int k) {
-            pos = socKktBlockRun<0>(w_.data() + socStart_[k], &eta_[k], socSize_[k], 1, delta, pos,
-                                    kx);
+            const SocList one{&k, 1, socStart_.data()};
+            socKktBlockRun<0>(one, socSize_[k], w_.data(), eta_.data(), socEntry_.data(), delta, pos,
+                              kx);
             return true;
         });
 }
 
 void ConeSet::product(const double* u, const double* v, double* out) const {
     for (int i = 0; i < nonneg_; ++i) out[i] = u[i] * v[i];
-    allRuns(
-        [&](auto D, int, int o, int n) {
-            socProductRun<decltype(D)::value>(u + o, v + o, out + o, n);
+    allGroups(
+        [&](auto D, const SocList& c) {
+            socProductRun<decltype(D)::value>(c, u, v, out);
             return true;
         },
         [&](int k) {
@@ -271,9 +283,9 @@ void ConeSet::product(const double* u, const double* v, double* out) const {
 
 void ConeSet::inverseProduct(const double* u, const double* v, double* out) const {
     for (int i = 0; i < nonneg_; ++i) out[i] = v[i] / u[i];
-    allRuns(
-        [&](auto D, int, int o, int n) {
-            socInverseProductRun<decltype(D)::value>(u + o, v + o, out + o, n);
+    allGroups(
+        [&](auto D, const SocList& c) {
+            socInverseProductRun<decltype(D)::value>(c, u, v, out);
             return true;
         },
         [&](int k) {
@@ -293,10 +305,10 @@ void ConeSet::inverseProduct(const double* u, const double* v, double* out) cons
 double ConeSet::stepLength(const double* s, const double* ds, const double* z, const double* dz,
                            double alphaMax) const {
     double alpha = orthantStep(z, dz, nonneg_, orthantStep(s, ds, nonneg_, alphaMax));
-    allRuns(
-        [&](auto D, int k0, int o, int n) {
-            alpha = socStepRun<decltype(D)::value>(s + o, ds + o, z + o, dz + o, &sDet_[k0],
-                                                   &zDet_[k0], n, alpha);
+    allGroups(
+        [&](auto D, const SocList& c) {
+            alpha = socStepRun<decltype(D)::value>(c, s, ds, z, dz, sDet_.data(), zDet_.data(),
+                                                   alpha);
             return true;
         },
         [&](int k) {

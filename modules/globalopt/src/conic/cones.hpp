@@ -61,21 +61,24 @@ public:
     bool interior(const double* u) const;
 
 private:
-    // Consecutive SOCs of one size (a problem's cones usually fall into a few such runs): sizes 3
-    // and 4 go to cone_kernels.hpp a run at a time.
-    struct SocRun {
-        int first, end, size;  // cones first … end − 1
+    // The SOCs grouped by size, each group in the cones' order; sizes 3 and 4 go to
+    // cone_kernels.hpp a group at a time. The operations are cone by cone, so the grouping
+    // changes no bit (nor does it stepLength's minimum, whose candidates are never NaN).
+    struct SocGroup {
+        int size, begin, end;  // cones socOrder_[begin … end − 1]
     };
-    /// fixed(D, first, o, n) for each run of size D = 3 or 4 (D a std::integral_constant; o its
-    /// first row, n its cones), generic(k) for each cone k of the other runs, in order; stops at
-    /// the first false either returns and is then false.
+    /// fixed(D, list) for each group of size D = 3 or 4 (D a std::integral_constant), generic(k)
+    /// for each cone k of the other groups; stops at the first false either returns and is then
+    /// false.
     template <class Fixed, class Generic>
-    bool allRuns(Fixed&& fixed, Generic&& generic) const;
+    bool allGroups(Fixed&& fixed, Generic&& generic) const;
 
     int nonneg_ = 0;
     int rows_ = 0;
     std::vector<int> socStart_, socSize_;
-    std::vector<SocRun> socRuns_;
+    std::vector<int> socOrder_;
+    std::vector<SocGroup> socGroups_;
+    std::vector<int> socEntry_;  // cone k's first entry in socKktBlocks's order
     // Scaling: orthant w_i (first nonneg_ entries); SOC k: eta_[k] and w̄ stored at its rows in w_.
     std::vector<double> w_;
     std::vector<double> eta_;
