@@ -1,8 +1,11 @@
 #include "cones.hpp"
 
+#include "cone_kernels.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace cv {
 namespace globalopt {
@@ -55,27 +58,15 @@ double socStep(const double* u, const double* du, double uDet, int d, double alp
     if (d == 1) return alpha;
     const double a = det(du, d);
     const double b = 2 * (u[0] * du[0] - dot(u + 1, du + 1, d - 1));
-    const double c = std::max(0.0, uDet);
-    if (c == 0) return 0;
-    double disc = b * b - 4 * a * c;
-    // q(α) = aα² + bα + c > 0 for all α ≥ 0 when a, b ≥ 0, or when a > 0 and there is no real root.
-    if ((a >= 0 && b >= 0) || (a > 0 && disc < 0)) return alpha;
-    disc = std::max(disc, 0.0);  // a < 0 has a positive root: a negative disc is rounding
-    double root;
-    if (a == 0) {
-        root = -c / b;  // b < 0 here
-    } else {
-        const double t = -0.5 * (b + std::copysign(std::sqrt(disc), b));
-        root = std::numeric_limits<double>::infinity();
-        if (t != 0) {
-            const double r1 = c / t, r2 = t / a;
-            if (r1 > 0) root = r1;
-            if (r2 > 0) root = std::min(root, r2);
-        } else {
-            root = std::sqrt(-c / a);  // b = 0, a < 0
-        }
-    }
-    return std::min(alpha, root);
+    return socStepRoot(alpha, a, b, std::max(0.0, uDet));
+}
+
+/// out ← W v on one SOC block, W = η·W̄ with w̄ at w (out may not alias v).
+void socW(const double* w, double eta, const double* v, double* out, int d) {
+    const double w1v1 = dot(w + 1, v + 1, d - 1);
+    const double f = v[0] + w1v1 / (1 + w[0]);
+    out[0] = eta * (w[0] * v[0] + w1v1);
+    for (int i = 1; i < d; ++i) out[i] = eta * (v[i] + f * w[i]);
 }
 
 }  // namespace
@@ -86,16 +77,46 @@ ConeSet::ConeSet(int nonneg, const std::vector<int>& socSizes) : nonneg_(nonneg)
     rows_ = nonneg;
     socStart_.reserve(socSizes.size());
     socSize_.reserve(socSizes.size());
+    int entries = 0;
     for (int d : socSizes) {
         socStart_.push_back(rows_);
         socSize_.push_back(d);
+        socEntry_.push_back(entries);
         rows_ += d;
+        entries += d * (d + 1) / 2;
+    }
+    socOrder_.resize(socSizes.size());
+    for (size_t k = 0; k < socSizes.size(); ++k) socOrder_[k] = static_cast<int>(k);
+    std::sort(socOrder_.begin(), socOrder_.end(), [&](int a, int b) {
+        return socSizes[a] != socSizes[b] ? socSizes[a] < socSizes[b] : a < b;
+    });
+    for (int i = 0; i < static_cast<int>(socOrder_.size()); ++i) {
+        const int d = socSizes[socOrder_[i]];
+        if (socGroups_.empty() || socGroups_.back().size != d) socGroups_.push_back({d, i, i});
+        ++socGroups_.back().end;
     }
     w_.assign(rows_, 1.0);
     eta_.assign(socSizes.size(), 1.0);
     sDet_.assign(socSizes.size(), 1.0);
     zDet_.assign(socSizes.size(), 1.0);
     lambda_.assign(rows_, 0.0);
+}
+
+template <class Fixed, class Generic>
+bool ConeSet::allGroups(Fixed&& fixed, Generic&& generic) const {
+    for (const SocGroup& g : socGroups_) {
+        const SocList list{socOrder_.data() + g.begin, g.end - g.begin, socStart_.data()};
+        bool ok = true;
+        if (g.size == 3) {
+            ok = fixed(std::integral_constant<int, 3>(), list);
+        } else if (g.size == 4) {
+            ok = fixed(std::integral_constant<int, 4>(), list);
+        } else {
+            for (int i = g.begin; ok && i < g.end; ++i) ok = generic(socOrder_[i]);
+        }
+        if (!ok) return false;
+    }
+    return true;
 }
 
 void ConeSet::setIdentity(double* u) const {
@@ -122,19 +143,25 @@ void ConeSet::shift(double* u, double alpha) const {
 bool ConeSet::interior(const double* u) const {
     for (int i = 0; i < nonneg_; ++i)
         if (!(u[i] > 0)) return false;
-    for (size_t k = 0; k < socStart_.size(); ++k) {
-        const double* a = u + socStart_[k];
-        if (!(a[0] > 0) || !(lorentzDet(a, socSize_[k]) > 0)) return false;
-    }
-    return true;
+    return allGroups(
+        [&](auto D, const SocList& c) { return socInteriorRun<decltype(D)::value>(c, u); },
+        [&](int k) {
+            const double* a = u + socStart_[k];
+            return a[0] > 0 && lorentzDet(a, socSize_[k]) > 0;
+        });
 }
 
 bool ConeSet::updateScaling(const double* s, const double* z) {
-    for (int i = 0; i < nonneg_; ++i) {  // λ = W z is applyW's, at the end
+    for (int i = 0; i < nonneg_; ++i) {
         if (!(s[i] > 0) || !(z[i] > 0)) return false;
         w_[i] = std::sqrt(s[i] / z[i]);
+        lambda_[i] = w_[i] * z[i];  // λ = W z
     }
-    for (size_t k = 0; k < socStart_.size(); ++k) {
+    auto fixed = [&](auto D, const SocList& c) {
+        return socScalingRun<decltype(D)::value>(c, s, z, w_.data(), eta_.data(), sDet_.data(),
+                                                 zDet_.data(), lambda_.data());
+    };
+    auto generic = [&](int k) {
         const int o = socStart_[k], d = socSize_[k];
         const double* sk = s + o;
         const double* zk = z + o;
@@ -158,105 +185,138 @@ bool ConeSet::updateScaling(const double* s, const double* z) {
         // Re-normalise w̄ to unit Lorentz norm (w̄₀ = √(1 + ‖w̄₁‖²)) against rounding.
         w[0] = std::sqrt(1 + dot(w + 1, w + 1, d - 1));
         eta_[k] = std::sqrt(ss / zs);
-    }
-    applyW(z, lambda_.data());
-    return true;
+        socW(w, eta_[k], zk, zbar, d);
+        return true;
+    };
+    return allGroups(fixed, generic);
 }
 
 void ConeSet::applyW(const double* v, double* out) const {
     for (int i = 0; i < nonneg_; ++i) out[i] = w_[i] * v[i];
-    for (size_t k = 0; k < socStart_.size(); ++k) {
-        const int o = socStart_[k], d = socSize_[k];
-        const double* w = w_.data() + o;
-        const double* vk = v + o;
-        double* ok = out + o;
-        const double eta = eta_[k];
-        const double w1v1 = dot(w + 1, vk + 1, d - 1);
-        const double f = vk[0] + w1v1 / (1 + w[0]);
-        ok[0] = eta * (w[0] * vk[0] + w1v1);
-        for (int i = 1; i < d; ++i) ok[i] = eta * (vk[i] + f * w[i]);
-    }
+    allGroups(
+        [&](auto D, const SocList& c) {
+            socWRun<decltype(D)::value>(c, w_.data(), eta_.data(), v, out);
+            return true;
+        },
+        [&](int k) {
+            const int o = socStart_[k];
+            socW(w_.data() + o, eta_[k], v + o, out + o, socSize_[k]);
+            return true;
+        });
 }
 
 void ConeSet::applyWinv(const double* v, double* out) const {
     for (int i = 0; i < nonneg_; ++i) out[i] = v[i] / w_[i];
-    for (size_t k = 0; k < socStart_.size(); ++k) {
-        const int o = socStart_[k], d = socSize_[k];
-        const double* w = w_.data() + o;
-        const double* vk = v + o;
-        double* ok = out + o;
-        const double ieta = 1 / eta_[k];
-        const double w1v1 = dot(w + 1, vk + 1, d - 1);
-        const double f = -vk[0] + w1v1 / (1 + w[0]);
-        ok[0] = ieta * (w[0] * vk[0] - w1v1);
-        for (int i = 1; i < d; ++i) ok[i] = ieta * (vk[i] + f * w[i]);
-    }
+    allGroups(
+        [&](auto D, const SocList& c) {
+            socWinvRun<decltype(D)::value>(c, w_.data(), eta_.data(), v, out);
+            return true;
+        },
+        [&](int k) {
+            const int o = socStart_[k], d = socSize_[k];
+            const double* w = w_.data() + o;
+            const double* vk = v + o;
+            double* ok = out + o;
+            const double ieta = 1 / eta_[k];
+            const double w1v1 = dot(w + 1, vk + 1, d - 1);
+            const double f = -vk[0] + w1v1 / (1 + w[0]);
+            ok[0] = ieta * (w[0] * vk[0] - w1v1);
+            for (int i = 1; i < d; ++i) ok[i] = ieta * (vk[i] + f * w[i]);
+            return true;
+        });
 }
 
 void ConeSet::applyW2(const double* v, double* out) const {
     for (int i = 0; i < nonneg_; ++i) out[i] = w_[i] * w_[i] * v[i];
     // W̄² = 2 w̄ w̄ᵀ − J
-    for (size_t k = 0; k < socStart_.size(); ++k) {
-        const int o = socStart_[k], d = socSize_[k];
-        const double* w = w_.data() + o;
-        const double* vk = v + o;
-        double* ok = out + o;
-        const double e2 = eta_[k] * eta_[k];
-        const double wv = 2 * dot(w, vk, d);
-        ok[0] = e2 * (wv * w[0] - vk[0]);
-        for (int i = 1; i < d; ++i) ok[i] = e2 * (wv * w[i] + vk[i]);
-    }
+    allGroups(
+        [&](auto D, const SocList& c) {
+            socW2Run<decltype(D)::value>(c, w_.data(), eta_.data(), v, out);
+            return true;
+        },
+        [&](int k) {
+            const int o = socStart_[k], d = socSize_[k];
+            const double* w = w_.data() + o;
+            const double* vk = v + o;
+            double* ok = out + o;
+            const double e2 = eta_[k] * eta_[k];
+            const double wv = 2 * dot(w, vk, d);
+            ok[0] = e2 * (wv * w[0] - vk[0]);
+            for (int i = 1; i < d; ++i) ok[i] = e2 * (wv * w[i] + vk[i]);
+            return true;
+        });
 }
 
-void ConeSet::socW2Upper(int k, double* out) const {
-    const int o = socStart_[k], d = socSize_[k];
-    const double* w = w_.data() + o;
-    const double e2 = eta_[k] * eta_[k];
-    int p = 0;
-    for (int a = 0; a < d; ++a)
-        for (int b = a; b < d; ++b) {
-            double v = 2 * w[a] * w[b];
-            if (a == b) v += (a == 0 ? -1.0 : 1.0);
-            out[p++] = e2 * v;
-        }
+void ConeSet::socKktBlocks(double delta, const int* pos, double* kx) const {
+    allGroups(
+        [&](auto D, const SocList& c) {
+            socKktBlockRun<decltype(D)::value>(c, D, w_.data(), eta_.data(), socEntry_.data(), delta,
+                                               pos, kx);
+            return true;
+        },
+        [&](int k) {
+            const SocList one{&k, 1, socStart_.data()};
+            socKktBlockRun<0>(one, socSize_[k], w_.data(), eta_.data(), socEntry_.data(), delta, pos,
+                              kx);
+            return true;
+        });
 }
 
 void ConeSet::product(const double* u, const double* v, double* out) const {
     for (int i = 0; i < nonneg_; ++i) out[i] = u[i] * v[i];
-    for (size_t k = 0; k < socStart_.size(); ++k) {
-        const int o = socStart_[k], d = socSize_[k];
-        const double* uk = u + o;
-        const double* vk = v + o;
-        double* ok = out + o;
-        const double u0 = uk[0], v0 = vk[0];
-        ok[0] = dot(uk, vk, d);
-        for (int i = 1; i < d; ++i) ok[i] = u0 * vk[i] + v0 * uk[i];
-    }
+    allGroups(
+        [&](auto D, const SocList& c) {
+            socProductRun<decltype(D)::value>(c, u, v, out);
+            return true;
+        },
+        [&](int k) {
+            const int o = socStart_[k], d = socSize_[k];
+            const double* uk = u + o;
+            const double* vk = v + o;
+            double* ok = out + o;
+            const double u0 = uk[0], v0 = vk[0];
+            ok[0] = dot(uk, vk, d);
+            for (int i = 1; i < d; ++i) ok[i] = u0 * vk[i] + v0 * uk[i];
+            return true;
+        });
 }
 
 void ConeSet::inverseProduct(const double* u, const double* v, double* out) const {
     for (int i = 0; i < nonneg_; ++i) out[i] = v[i] / u[i];
-    for (size_t k = 0; k < socStart_.size(); ++k) {
-        const int o = socStart_[k], d = socSize_[k];
-        const double* uk = u + o;
-        const double* vk = v + o;
-        double* ok = out + o;
-        const double rho = lorentzDet(uk, d);
-        const double u1v1 = dot(uk + 1, vk + 1, d - 1);
-        const double o0 = (uk[0] * vk[0] - u1v1) / rho;
-        ok[0] = o0;
-        for (int i = 1; i < d; ++i) ok[i] = (vk[i] - o0 * uk[i]) / uk[0];
-    }
+    allGroups(
+        [&](auto D, const SocList& c) {
+            socInverseProductRun<decltype(D)::value>(c, u, v, out);
+            return true;
+        },
+        [&](int k) {
+            const int o = socStart_[k], d = socSize_[k];
+            const double* uk = u + o;
+            const double* vk = v + o;
+            double* ok = out + o;
+            const double rho = lorentzDet(uk, d);
+            const double u1v1 = dot(uk + 1, vk + 1, d - 1);
+            const double o0 = (uk[0] * vk[0] - u1v1) / rho;
+            ok[0] = o0;
+            for (int i = 1; i < d; ++i) ok[i] = (vk[i] - o0 * uk[i]) / uk[0];
+            return true;
+        });
 }
 
 double ConeSet::stepLength(const double* s, const double* ds, const double* z, const double* dz,
                            double alphaMax) const {
     double alpha = orthantStep(z, dz, nonneg_, orthantStep(s, ds, nonneg_, alphaMax));
-    for (size_t k = 0; k < socStart_.size(); ++k) {
-        const int o = socStart_[k];
-        alpha = std::min(alpha, socStep(s + o, ds + o, sDet_[k], socSize_[k], alpha));
-        alpha = std::min(alpha, socStep(z + o, dz + o, zDet_[k], socSize_[k], alpha));
-    }
+    allGroups(
+        [&](auto D, const SocList& c) {
+            alpha = socStepRun<decltype(D)::value>(c, s, ds, z, dz, sDet_.data(), zDet_.data(),
+                                                   alpha);
+            return true;
+        },
+        [&](int k) {
+            const int o = socStart_[k];
+            alpha = std::min(alpha, socStep(s + o, ds + o, sDet_[k], socSize_[k], alpha));
+            alpha = std::min(alpha, socStep(z + o, dz + o, zDet_[k], socSize_[k], alpha));
+            return true;
+        });
     return std::max(0.0, alpha);
 }
 

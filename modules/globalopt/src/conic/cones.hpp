@@ -42,8 +42,9 @@ public:
     void applyWinv(const double* v, double* out) const;
     /// out ← W² v.
     void applyW2(const double* v, double* out) const;
-    /// Entries of the block W² of SOC k, upper triangle, row by row (a ≤ b): d(d+1)/2 values.
-    void socW2Upper(int k, double* out) const;
+    /// kx[*pos++] ← the upper triangle, row by row (a ≤ b), of the block −(W² + δI) of each SOC
+    /// in turn: d(d+1)/2 values each, the KKT system's.
+    void socKktBlocks(double delta, const int* pos, double* kx) const;
     /// W² on orthant row i.
     double orthantW2(int i) const { return w_[i] * w_[i]; }
     const std::vector<double>& lambda() const { return lambda_; }
@@ -60,9 +61,24 @@ public:
     bool interior(const double* u) const;
 
 private:
+    // The SOCs grouped by size, each group in the cones' order; sizes 3 and 4 go to
+    // cone_kernels.hpp a group at a time. The operations are cone by cone, so the grouping
+    // changes no bit (nor does it stepLength's minimum, whose candidates are never NaN).
+    struct SocGroup {
+        int size, begin, end;  // cones socOrder_[begin … end − 1]
+    };
+    /// fixed(D, list) for each group of size D = 3 or 4 (D a std::integral_constant), generic(k)
+    /// for each cone k of the other groups; stops at the first false either returns and is then
+    /// false.
+    template <class Fixed, class Generic>
+    bool allGroups(Fixed&& fixed, Generic&& generic) const;
+
     int nonneg_ = 0;
     int rows_ = 0;
     std::vector<int> socStart_, socSize_;
+    std::vector<int> socOrder_;
+    std::vector<SocGroup> socGroups_;
+    std::vector<int> socEntry_;  // cone k's first entry in socKktBlocks's order
     // Scaling: orthant w_i (first nonneg_ entries); SOC k: eta_[k] and w̄ stored at its rows in w_.
     std::vector<double> w_;
     std::vector<double> eta_;
