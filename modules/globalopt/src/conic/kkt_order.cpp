@@ -4,7 +4,7 @@
 #include <opencv2/core.hpp>
 
 #include <algorithm>
-#include <queue>
+#include <functional>
 #include <utility>
 
 namespace cv {
@@ -199,21 +199,33 @@ std::vector<int> stableOrder(const Graph& pat, int n, int p,
         }
         waiting[v] = type(v) == 1 ? std::min(count, 1) : count;
     }
-    using Item = std::pair<int, int>;  // (base position, node)
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-    for (int v = 0; v < N; ++v)
-        if (waiting[v] == 0) queue.push({base[v], v});
-    std::vector<int> perm(N, -1);
-    int next = 0;
-    while (!queue.empty()) {
-        const int v = queue.top().second;
-        queue.pop();
+    // The ready node earliest in base goes next. Positions are scanned in base order; a node that
+    // becomes ready behind the scan (its position already passed) is earlier than every node the
+    // scan has not reached, so those wait in a heap that goes first. That is the order of one
+    // priority queue over all ready nodes (positions are distinct), without a heap operation per node.
+    std::vector<int> byBase(N), perm(N, -1), late;  // late: a min-heap of positions
+    for (int v = 0; v < N; ++v) byBase[base[v]] = v;
+    int next = 0, scan = 0;
+    while (true) {
+        int v;
+        if (!late.empty()) {
+            std::pop_heap(late.begin(), late.end(), std::greater<int>());
+            v = byBase[late.back()];
+            late.pop_back();
+        } else {
+            while (scan < N && waiting[byBase[scan]] != 0) ++scan;
+            if (scan == N) break;
+            v = byBase[scan++];
+        }
         perm[v] = next++;
         const int unlocks = type(v) == 0 ? 1 : (type(v) == 1 ? 2 : -1);
         if (unlocks < 0) continue;
         for (int k = pat.start[v]; k < pat.start[v + 1]; ++k) {
             const int w = pat.index[k];
-            if (type(w) == unlocks && waiting[w] > 0 && --waiting[w] == 0) queue.push({base[w], w});
+            if (type(w) == unlocks && waiting[w] > 0 && --waiting[w] == 0 && base[w] < scan) {
+                late.push_back(base[w]);
+                std::push_heap(late.begin(), late.end(), std::greater<int>());
+            }
         }
     }
     CV_Assert(next == N);

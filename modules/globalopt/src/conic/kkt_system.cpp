@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace cv {
 namespace globalopt {
@@ -83,26 +84,11 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
             if (r != c) pat.index[next[r]++] = c;
         });
     }
-    // Upper-triangle CSC of the permuted pattern by a counting sort on the column (rows within a
-    // column need no order for the up-looking factorisation); writes each entry's slot.
-    // Returns the cost of factoring it.
-    auto buildPattern = [&](const std::vector<int>& perm, bool cost) {
-        Kp_.assign(dim_ + 1, 0);
-        forEachEntry([&](int r, int c, int&) { Kp_[std::max(perm[r], perm[c]) + 1]++; });
-        for (int j = 0; j < dim_; ++j) Kp_[j + 1] += Kp_[j];
-        std::vector<int> next(Kp_.begin(), Kp_.end() - 1);
-        Ki_.resize(numEntries);
-        forEachEntry([&](int r, int c, int& slot) {
-            const int i = perm[r], j = perm[c];
-            slot = next[std::max(i, j)]++;
-            Ki_[slot] = std::min(i, j);
-        });
-        return cost ? SparseLdl::factorCost(dim_, Kp_, Ki_) : 0.0;
-    };
     int trailing = 0;
     std::vector<char> shared;
     // The arrow structure with small terms: ordered term by term, no global minimum degree.
     std::vector<int> local = localArrowOrder(pat, n_, p_, shared);
+    bool haveOrder = false;
     if (!local.empty()) {
         if (!isStableOrder(pat, n_, p_, local)) local = stableOrder(pat, n_, p_, local);  // built stable
         int first = dim_;
@@ -110,30 +96,28 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
             if (shared[v]) first = std::min(first, local[v]);
         const int s = dim_ - first;
         if (s <= 64 && double(dim_ - s) * s <= 4e6) {
-            perm_ = local;
+            perm_ = std::move(local);
             trailing = s;
-            buildPattern(perm_, false);
-        } else {
-            local.clear();
+            haveOrder = true;
         }
     }
-    if (local.empty()) {
+    if (!haveOrder) {
         // Eigen's AMD on that pattern directly (AMDOrdering would first form A + Aᵀ, which is most of
-        // its cost here); it overwrites its argument.
+        // its cost here). It overwrites its argument, reads none of its values, and first enlarges it
+        // by nnz/5 + 2·dim entries of elbow room: reserved here, so that it does not reallocate.
         Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P;
         {
+            const Eigen::Index nnz = static_cast<Eigen::Index>(pat.index.size());
             Eigen::SparseMatrix<double, Eigen::ColMajor, int> work(dim_, dim_);
-            work.resizeNonZeros(static_cast<Eigen::Index>(pat.index.size()));
+            work.reserve(nnz + nnz / 5 + 2 * Eigen::Index(dim_));
+            work.resizeNonZeros(nnz);
             std::copy(pat.start.begin(), pat.start.end(), work.outerIndexPtr());
             std::copy(pat.index.begin(), pat.index.end(), work.innerIndexPtr());
-            std::fill(work.valuePtr(), work.valuePtr() + pat.index.size(), 1.0);
             Eigen::internal::minimum_degree_ordering(work, P);
         }
         std::vector<int> amdOrder(dim_);
         for (int i = 0; i < dim_; ++i) amdOrder[P.indices()[i]] = i;
         amdOrder = stableOrder(pat, n_, p_, amdOrder);
-        perm_ = amdOrder;
-        const double costAmd = buildPattern(amdOrder, true);
         std::vector<int> arrow = arrowOrder(pat, n_, amdOrder, shared);
         if (!arrow.empty()) {
             arrow = stableOrder(pat, n_, p_, arrow);
@@ -141,17 +125,33 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
             for (int v = 0; v < dim_; ++v)
                 if (shared[v]) first = std::min(first, arrow[v]);
             // The arrow order factors its trailing block densely (BlockLdl), which pays whenever the
-            // sparse part is no dearer than the minimum-degree factor; bounded so W stays small.
+            // sparse part is no dearer than the minimum-degree factor; bounded so W stays small. The
+            // costs come from the symmetric pattern and the order: only the chosen order's permuted
+            // pattern is built (below).
             const int s = dim_ - first;
-            if (s <= 64 && double(dim_ - s) * s <= 4e6) {
-                if (buildPattern(arrow, true) <= costAmd) {
-                    perm_ = arrow;
-                    trailing = s;
-                } else {
-                    buildPattern(perm_, false);  // back to the minimum-degree pattern
-                }
+            if (s <= 64 && double(dim_ - s) * s <= 4e6 &&
+                SparseLdl::factorCost(dim_, pat.start, pat.index, arrow) <=
+                    SparseLdl::factorCost(dim_, pat.start, pat.index, amdOrder)) {
+                perm_ = std::move(arrow);
+                trailing = s;
+                haveOrder = true;
             }
         }
+        if (!haveOrder) perm_ = std::move(amdOrder);
+    }
+    // Upper-triangle CSC of the permuted pattern by a counting sort on the column (rows within a
+    // column need no order for the up-looking factorisation); writes each entry's slot.
+    Kp_.assign(dim_ + 1, 0);
+    forEachEntry([&](int r, int c, int&) { Kp_[std::max(perm_[r], perm_[c]) + 1]++; });
+    for (int j = 0; j < dim_; ++j) Kp_[j + 1] += Kp_[j];
+    {
+        std::vector<int> next(Kp_.begin(), Kp_.end() - 1);
+        Ki_.resize(numEntries);
+        forEachEntry([&](int r, int c, int& slot) {
+            const int i = perm_[r], j = perm_[c];
+            slot = next[std::max(i, j)]++;
+            Ki_[slot] = std::min(i, j);
+        });
     }
     ldl_.analyse(dim_, Kp_, Ki_, trailing);
 

@@ -2,19 +2,30 @@
 
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace cv {
 namespace globalopt {
 namespace conic {
 
-double SparseLdl::factorCost(int n, const std::vector<int>& colStart, const std::vector<int>& rowIndex,
-                             long* nonzeros) {
-    std::vector<int> etree(n, -1), work(n, 0), colCount(n, 0);
+double SparseLdl::factorCost(int n, const std::vector<int>& start, const std::vector<int>& index,
+                             const std::vector<int>& perm, long* nonzeros) {
+    // The etree and column counts as analyse() computes them, column j of the permuted upper
+    // triangle being the neighbours of node inv[j] that come before it: the counts do not depend on
+    // the order in which a column's rows are visited.
+    std::vector<int> scratch(4 * static_cast<size_t>(n), 0);
+    int* etree = scratch.data();
+    int* work = etree + n;
+    int* colCount = work + n;
+    int* inv = colCount + n;
+    for (int v = 0; v < n; ++v) inv[perm[v]] = v;
+    std::fill(etree, etree + n, -1);
     for (int j = 0; j < n; ++j) {
         work[j] = j;
-        for (int p = colStart[j]; p < colStart[j + 1]; ++p) {
-            int i = rowIndex[p];
+        const int v = inv[j];
+        for (int p = start[v]; p < start[v + 1]; ++p) {
+            int i = perm[index[p]];
             while (i < j && work[i] != j) {
                 if (etree[i] == -1) etree[i] = j;
                 ++colCount[i];

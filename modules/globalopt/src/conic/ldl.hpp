@@ -17,10 +17,11 @@ public:
     /// (colStart has n + 1 entries; both are copied).
     void analyse(int n, const int* colStart, const int* rowIndex);
 
-    /// Work of one factorisation and two solves with that pattern (multiply-adds), and nnz(L),
-    /// without allocating the factor: to compare orderings.
-    static double factorCost(int n, const std::vector<int>& colStart, const std::vector<int>& rowIndex,
-                             long* nonzeros = nullptr);
+    /// Work of one factorisation and two solves (multiply-adds), and nnz(L), for the matrix with
+    /// the symmetric pattern start/index (CSC, both triangles) permuted by perm (perm[old] = new),
+    /// without forming the permuted pattern or allocating the factor: to compare orderings.
+    static double factorCost(int n, const std::vector<int>& start, const std::vector<int>& index,
+                             const std::vector<int>& perm, long* nonzeros = nullptr);
 
     /// Numeric factorisation of the values Kx (same pattern). sign[k] = ±1 is the expected sign
     /// of pivot k. Returns the number of pivots replaced by dynamic regularisation.
