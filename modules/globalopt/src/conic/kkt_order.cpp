@@ -18,15 +18,15 @@ namespace {
 /// structure.
 bool markShared(const Graph& pat, int n, int minThreshold, int factor, std::vector<char>& shared) {
     const int N = pat.size();
-    std::vector<int> degree(N);
-    for (int j = 0; j < N; ++j) degree[j] = pat.start[j + 1] - pat.start[j];
-    std::vector<int> sortedDeg(degree);
+    auto degree = [&](int j) { return pat.start[j + 1] - pat.start[j]; };
+    std::vector<int> sortedDeg(N);
+    for (int j = 0; j < N; ++j) sortedDeg[j] = degree(j);
     std::nth_element(sortedDeg.begin(), sortedDeg.begin() + N / 2, sortedDeg.end());
     const int threshold = std::max(minThreshold, factor * sortedDeg[N / 2]);
     shared.assign(N, 0);
     int numShared = 0;
     for (int j = 0; j < n; ++j)
-        if (degree[j] > threshold) shared[j] = 1, ++numShared;
+        if (degree(j) > threshold) shared[j] = 1, ++numShared;
     return numShared > 0 && numShared <= N / 4;
 }
 
@@ -38,6 +38,7 @@ std::vector<int> arrowOrder(const Graph& pat, int n,
     if (!markShared(pat, n, 16, 8, shared)) return {};
     // connected components of the graph without the shared nodes
     std::vector<int> comp(N, -1), stack;
+    stack.reserve(N);  // each node is pushed at most once
     int numComp = 0;
     for (int s0 = 0; s0 < N; ++s0) {
         if (shared[s0] || comp[s0] >= 0) continue;
@@ -96,6 +97,7 @@ std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
 
     std::vector<int> perm(N, -1), nodes, stack, local(N, -1);
     nodes.reserve(kMaxComp);
+    stack.reserve(N);  // each node is pushed at most once
     std::vector<char> seen(N, 0);
     Mask orig[kMaxComp], adj[kMaxComp];
     int waiting[kMaxComp];
@@ -187,31 +189,33 @@ std::vector<int> stableOrder(const Graph& pat, int n, int p,
                              const std::vector<int>& base) {
     const int N = pat.size();
     auto type = [&](int v) { return v < n ? 1 : (v < n + p ? 2 : 0); };  // 0 cone row, 1 variable, 2 equality
+    // One scratch allocation: waiting, byBase, late (below).
+    std::vector<int> scratch(3 * static_cast<size_t>(N), 0), perm(N, -1);
+    int* waiting = scratch.data();
+    int* byBase = waiting + N;
+    int* late = byBase + N;
     // waiting[v]: how many more eliminations v needs (a variable: one cone row; an equality: each
-    // of its variables); 0 = may go.
-    std::vector<int> waiting(N, 0);
-    for (int v = 0; v < N; ++v) {
-        if (type(v) == 0) continue;
+    // of its variables); 0 = may go. Cone rows come after the n + p others.
+    for (int v = 0; v < n + p; ++v) {
         int count = 0;
         for (int k = pat.start[v]; k < pat.start[v + 1]; ++k) {
             const int w = pat.index[k];
-            if (w != v && type(w) == (type(v) == 1 ? 0 : 1)) ++count;
+            count += v < n ? w >= n + p : w < n;
         }
-        waiting[v] = type(v) == 1 ? std::min(count, 1) : count;
+        waiting[v] = v < n ? std::min(count, 1) : count;
     }
     // The ready node earliest in base goes next. Positions are scanned in base order; a node that
     // becomes ready behind the scan (its position already passed) is earlier than every node the
-    // scan has not reached, so those wait in a heap that goes first. That is the order of one
-    // priority queue over all ready nodes (positions are distinct), without a heap operation per node.
-    std::vector<int> byBase(N), perm(N, -1), late;  // late: a min-heap of positions
+    // scan has not reached, so those wait in a heap that goes first (late: a min-heap of positions).
+    // That is the order of one priority queue over all ready nodes (positions are distinct), without
+    // a heap operation per node.
     for (int v = 0; v < N; ++v) byBase[base[v]] = v;
-    int next = 0, scan = 0;
+    int next = 0, scan = 0, numLate = 0;
     while (true) {
         int v;
-        if (!late.empty()) {
-            std::pop_heap(late.begin(), late.end(), std::greater<int>());
-            v = byBase[late.back()];
-            late.pop_back();
+        if (numLate > 0) {
+            std::pop_heap(late, late + numLate, std::greater<int>());
+            v = byBase[late[--numLate]];
         } else {
             while (scan < N && waiting[byBase[scan]] != 0) ++scan;
             if (scan == N) break;
@@ -223,8 +227,8 @@ std::vector<int> stableOrder(const Graph& pat, int n, int p,
         for (int k = pat.start[v]; k < pat.start[v + 1]; ++k) {
             const int w = pat.index[k];
             if (type(w) == unlocks && waiting[w] > 0 && --waiting[w] == 0 && base[w] < scan) {
-                late.push_back(base[w]);
-                std::push_heap(late.begin(), late.end(), std::greater<int>());
+                late[numLate++] = base[w];
+                std::push_heap(late, late + numLate, std::greater<int>());
             }
         }
     }
