@@ -195,7 +195,9 @@ std::vector<int> stableOrder(const Graph& pat, int n, int p,
     int* byBase = waiting + N;
     int* late = byBase + N;
     // waiting[v]: how many more eliminations v needs (a variable: one cone row; an equality: each
-    // of its variables); 0 = may go. Cone rows come after the n + p others.
+    // of its variables); 0 = may go. Cone rows come after the n + p others. numWaiting[t]: the nodes
+    // of type t still waiting (once none is, the nodes that could unlock them skip the search).
+    int numWaiting[3] = {0, 0, 0};
     for (int v = 0; v < n + p; ++v) {
         int count = 0;
         for (int k = pat.start[v]; k < pat.start[v + 1]; ++k) {
@@ -203,6 +205,7 @@ std::vector<int> stableOrder(const Graph& pat, int n, int p,
             count += v < n ? w >= n + p : w < n;
         }
         waiting[v] = v < n ? std::min(count, 1) : count;
+        if (waiting[v] > 0) ++numWaiting[type(v)];
     }
     // The ready node earliest in base goes next. Positions are scanned in base order; a node that
     // becomes ready behind the scan (its position already passed) is earlier than every node the
@@ -223,12 +226,15 @@ std::vector<int> stableOrder(const Graph& pat, int n, int p,
         }
         perm[v] = next++;
         const int unlocks = type(v) == 0 ? 1 : (type(v) == 1 ? 2 : -1);
-        if (unlocks < 0) continue;
+        if (unlocks < 0 || numWaiting[unlocks] == 0) continue;
         for (int k = pat.start[v]; k < pat.start[v + 1]; ++k) {
             const int w = pat.index[k];
-            if (type(w) == unlocks && waiting[w] > 0 && --waiting[w] == 0 && base[w] < scan) {
-                late[numLate++] = base[w];
-                std::push_heap(late, late + numLate, std::greater<int>());
+            if (type(w) == unlocks && waiting[w] > 0 && --waiting[w] == 0) {
+                --numWaiting[unlocks];
+                if (base[w] < scan) {
+                    late[numLate++] = base[w];
+                    std::push_heap(late, late + numLate, std::greater<int>());
+                }
             }
         }
     }

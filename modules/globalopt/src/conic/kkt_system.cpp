@@ -50,12 +50,13 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     numEntries += numSocEntries;
     posSoc_.resize(numSocEntries);
     socW2_.assign(maxSoc, 0.0);
+    // (The column ends are read once: the passes write ints, which could alias them.)
     auto forEachEntry = [&](auto&& f) {
         for (int j = 0; j < n_; ++j) f(j, j, posDiagX_[j]);
         for (int j = 0; j < n_; ++j)
-            for (int k = Ap[j]; k < Ap[j + 1]; ++k) f(j, yo + Ai[k], posA_[k]);
+            for (int k = Ap[j], end = Ap[j + 1]; k < end; ++k) f(j, yo + Ai[k], posA_[k]);
         for (int j = 0; j < n_; ++j)
-            for (int k = Gp[j]; k < Gp[j + 1]; ++k) f(j, zo + Gi[k], posG_[k]);
+            for (int k = Gp[j], end = Gp[j + 1]; k < end; ++k) f(j, zo + Gi[k], posG_[k]);
         for (int i = 0; i < p_; ++i) f(yo + i, yo + i, posDiagY_[i]);
         for (int i = 0; i < cones.nonneg(); ++i) f(zo + i, zo + i, posOrth_[i]);
         int* slot = posSoc_.data();
