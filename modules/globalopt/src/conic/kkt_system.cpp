@@ -31,9 +31,13 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     const int* Gi = G.innerIndexPtr();
 
     // The entries of the upper triangle in the original order: x diagonal, A, G, y diagonal, orthant
-    // diagonal, each SOC block row by row. forEachEntry(f) calls f(row, col, slot) for each, slot the
-    // entry's element of posDiagX_, posA_, …, which receives its position in Kx_; the passes below
-    // enumerate the entries again rather than store them.
+    // diagonal, each SOC block row by row. forEachEntry(f, column) calls f(row, col, slot) for each
+    // diagonal and SOC entry, slot the entry's element of posDiagX_, posDiagY_, …, which receives its
+    // position in Kx_, and column(j, o, rows, count, slots) for each column j of A and of G: the
+    // entries (j, o + rows[k]), k < count, with their slots in posA_ / posG_. A column shares its
+    // node j, so the passes keep what they count or fill for j in a register rather than in memory
+    // (each entry would wait on the previous one's store). The passes below enumerate the entries
+    // again rather than store them.
     const int numA = static_cast<int>(A.nonZeros()), numG = static_cast<int>(G.nonZeros());
     posDiagX_.resize(n_);
     posA_.resize(numA);
@@ -50,13 +54,10 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     numEntries += numSocEntries;
     posSoc_.resize(numSocEntries);
     socW2_.assign(maxSoc, 0.0);
-    // (The column ends are read once: the passes write ints, which could alias them.)
-    auto forEachEntry = [&](auto&& f) {
+    auto forEachEntry = [&](auto&& f, auto&& column) {
         for (int j = 0; j < n_; ++j) f(j, j, posDiagX_[j]);
-        for (int j = 0; j < n_; ++j)
-            for (int k = Ap[j], end = Ap[j + 1]; k < end; ++k) f(j, yo + Ai[k], posA_[k]);
-        for (int j = 0; j < n_; ++j)
-            for (int k = Gp[j], end = Gp[j + 1]; k < end; ++k) f(j, zo + Gi[k], posG_[k]);
+        for (int j = 0; j < n_; ++j) column(j, yo, Ai + Ap[j], Ap[j + 1] - Ap[j], posA_.data() + Ap[j]);
+        for (int j = 0; j < n_; ++j) column(j, zo, Gi + Gp[j], Gp[j + 1] - Gp[j], posG_.data() + Gp[j]);
         for (int i = 0; i < p_; ++i) f(yo + i, yo + i, posDiagY_[i]);
         for (int i = 0; i < cones.nonneg(); ++i) f(zo + i, zo + i, posOrth_[i]);
         int* slot = posSoc_.data();
@@ -72,18 +73,33 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     // The symmetric pattern (both triangles) by counting: every KKT position is one entry.
     Graph pat;
     pat.start.assign(dim_ + 1, 0);
-    forEachEntry([&](int r, int c, int&) {
-        pat.start[c + 1]++;
-        if (r != c) pat.start[r + 1]++;
-    });
+    forEachEntry(
+        [&](int r, int c, int&) {
+            pat.start[c + 1]++;
+            if (r != c) pat.start[r + 1]++;
+        },
+        [&](int j, int o, const int* rows, int count, int*) {
+            pat.start[j + 1] += count;
+            for (int k = 0; k < count; ++k) pat.start[o + rows[k] + 1]++;
+        });
     for (int j = 0; j < dim_; ++j) pat.start[j + 1] += pat.start[j];
     pat.index.resize(pat.start[dim_]);
     {
         std::vector<int> next(pat.start.begin(), pat.start.end() - 1);
-        forEachEntry([&](int r, int c, int&) {
-            pat.index[next[c]++] = r;
-            if (r != c) pat.index[next[r]++] = c;
-        });
+        forEachEntry(
+            [&](int r, int c, int&) {
+                pat.index[next[c]++] = r;
+                if (r != c) pat.index[next[r]++] = c;
+            },
+            [&](int j, int o, const int* rows, int count, int*) {
+                int q = next[j];
+                for (int k = 0; k < count; ++k) {
+                    const int r = o + rows[k];
+                    pat.index[next[r]++] = j;
+                    pat.index[q++] = r;
+                }
+                next[j] = q;
+            });
     }
     int trailing = 0;
     std::vector<char> shared;
@@ -143,16 +159,38 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     // Upper-triangle CSC of the permuted pattern by a counting sort on the column (rows within a
     // column need no order for the up-looking factorisation); writes each entry's slot.
     Kp_.assign(dim_ + 1, 0);
-    forEachEntry([&](int r, int c, int&) { Kp_[std::max(perm_[r], perm_[c]) + 1]++; });
+    forEachEntry([&](int r, int c, int&) { Kp_[std::max(perm_[r], perm_[c]) + 1]++; },
+                 [&](int j, int o, const int* rows, int count, int*) {
+                     const int pj = perm_[j];
+                     int own = 0;  // the entries in column pj (those whose other node comes first)
+                     for (int k = 0; k < count; ++k) {
+                         const int pi = perm_[o + rows[k]];
+                         if (pi > pj) Kp_[pi + 1]++;
+                         else ++own;
+                     }
+                     Kp_[pj + 1] += own;
+                 });
     for (int j = 0; j < dim_; ++j) Kp_[j + 1] += Kp_[j];
     {
         std::vector<int> next(Kp_.begin(), Kp_.end() - 1);
         Ki_.resize(numEntries);
-        forEachEntry([&](int r, int c, int& slot) {
-            const int i = perm_[r], j = perm_[c];
-            slot = next[std::max(i, j)]++;
-            Ki_[slot] = std::min(i, j);
-        });
+        forEachEntry(
+            [&](int r, int c, int& slot) {
+                const int i = perm_[r], j = perm_[c];
+                slot = next[std::max(i, j)]++;
+                Ki_[slot] = std::min(i, j);
+            },
+            [&](int j, int o, const int* rows, int count, int* slots) {
+                const int pj = perm_[j];
+                int q = next[pj];
+                for (int k = 0; k < count; ++k) {
+                    const int pi = perm_[o + rows[k]];
+                    const int slot = pi > pj ? next[pi]++ : q++;
+                    slots[k] = slot;
+                    Ki_[slot] = std::min(pi, pj);
+                }
+                next[pj] = q;
+            });
     }
     ldl_.analyse(dim_, Kp_, Ki_, trailing);
 
