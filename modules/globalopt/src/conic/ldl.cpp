@@ -83,16 +83,22 @@ void SparseLdl::analyse(int n, const int* colStart, const int* rowIndex) {
     // (found through the etree) and writes L(k, cidx) at a position that only depends on the
     // pattern. Recorded once here, factor() just replays it — no etree walks, no markers.
     // One step per nonzero of L.
+    // The same pass finds each column's diagonal entry (diagPos_).
     schedStart_.assign(n + 1, 0);
     schedCol_.resize(Lp_[n]);
     schedPos_.resize(Lp_[n]);
+    diagPos_.assign(n, -1);
     int step = 0;
     for (int i = 0; i < n; ++i) next[i] = Lp_[i];
     for (int k = 0; k < n; ++k) {
         int nnzY = 0;
         for (int p = Kp_[k]; p < Kp_[k + 1]; ++p) {
             const int bidx = Ki_[p];
-            if (bidx == k || inRow[bidx]) continue;
+            if (bidx == k) {
+                diagPos_[k] = p;
+                continue;
+            }
+            if (inRow[bidx]) continue;
             int nnzE = 0;
             int nextIdx = bidx;
             while (nextIdx != -1 && nextIdx < k && !inRow[nextIdx]) {
@@ -112,10 +118,6 @@ void SparseLdl::analyse(int n, const int* colStart, const int* rowIndex) {
         }
         schedStart_[k + 1] = step;
     }
-    diagPos_.assign(n, -1);
-    for (int k = 0; k < n; ++k)
-        for (int p = Kp_[k]; p < Kp_[k + 1]; ++p)
-            if (Ki_[p] == k) diagPos_[k] = p;
 }
 
 int SparseLdl::factor(const double* Kx, const int* sign, double eps, double delta) {

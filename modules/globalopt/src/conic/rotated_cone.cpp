@@ -31,9 +31,9 @@ void mapRotatedRows(const std::vector<int>& starts, double* v) {
 SparseMatrix mapRotatedMatrix(const SparseMatrix& G, const std::vector<int>& starts) {
     if (starts.empty()) return G;
     const double r = std::sqrt(0.5);
-    // isU[i]: row i is the u row of a rotated block (its v row is i + 1); isV likewise.
-    std::vector<char> isU(G.rows(), 0), isV(G.rows(), 0);
-    for (int o : starts) isU[o] = 1, isV[o + 1] = 1;
+    // role[i]: 1 if row i is the u row of a rotated block (its v row is i + 1), 2 if the v row, else 0.
+    std::vector<char> role(G.rows(), 0);
+    for (int o : starts) role[o] = 1, role[o + 1] = 2;
     // Columns of G are sorted by row, so a block's u and v entries are adjacent when both exist.
     // Pass 1 counts, pass 2 fills; a lone u or v entry becomes both rows (zeros kept).
     auto forEach = [&](int j, auto&& emit) {
@@ -41,13 +41,13 @@ SparseMatrix mapRotatedMatrix(const SparseMatrix& G, const std::vector<int>& sta
         for (int k = G.outerIndexPtr()[j]; k < end; ++k) {
             const int i = G.innerIndexPtr()[k];
             const double val = G.valuePtr()[k];
-            if (!isU[i] && !isV[i]) {
+            if (role[i] == 0) {
                 emit(i, val);
                 continue;
             }
-            const int o = isU[i] ? i : i - 1;
+            const int o = role[i] == 1 ? i : i - 1;
             double u = 0, v = 0;
-            if (isU[i]) {
+            if (role[i] == 1) {
                 u = val;
                 if (k + 1 < end && G.innerIndexPtr()[k + 1] == i + 1) v = G.valuePtr()[++k];
             } else {
