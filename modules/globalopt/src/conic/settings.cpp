@@ -23,37 +23,32 @@ const char* statusName(Status s) {
 }
 
 bool Settings::isValid(std::string* why) const {
-    std::ostringstream os;
-    auto positive = [&](const char* name, double v, bool allowZero) {
-        if (std::isnan(v) || v < 0 || (!allowZero && v == 0)) {
-            os << "Settings." << name << " must be " << (allowZero ? ">= 0" : "> 0") << ", got " << v;
-            return false;
+    // The message is only made for the check that fails (a string stream costs more than all the
+    // checks); the first failing check gives it.
+    auto fail = [&](const auto&... parts) {
+        if (why) {
+            std::ostringstream os;
+            (os << ... << parts);
+            *why = os.str();
         }
+        return false;
+    };
+    auto positive = [&](const char* name, double v, bool allowZero) {
+        if (std::isnan(v) || v < 0 || (!allowZero && v == 0))
+            return fail("Settings.", name, " must be ", allowZero ? ">= 0" : "> 0", ", got ", v);
         return true;
     };
-    bool ok = true;
-    if (maxIterations < 1) {
-        os << "Settings.maxIterations must be >= 1, got " << maxIterations;
-        ok = false;
-    }
-    ok = ok && positive("timeLimit", timeLimit, true) && positive("feasTol", feasTol, false) &&
-         positive("gapAbsTol", gapAbsTol, true) && positive("gapRelTol", gapRelTol, true) &&
-         positive("infTol", infTol, false) && positive("staticReg", staticReg, true) &&
-         positive("dynamicRegEps", dynamicRegEps, true) && positive("dynamicRegDelta", dynamicRegDelta, false);
-    if (ok && refineSteps < 0) {
-        os << "Settings.refineSteps must be >= 0, got " << refineSteps;
-        ok = false;
-    }
-    if (ok && !(stepFraction > 0 && stepFraction < 1)) {
-        os << "Settings.stepFraction must be in (0, 1), got " << stepFraction;
-        ok = false;
-    }
-    if (ok && std::isnan(earlyExitBound)) {
-        os << "Settings.earlyExitBound must not be NaN";
-        ok = false;
-    }
-    if (!ok && why) *why = os.str();
-    return ok;
+    if (maxIterations < 1) return fail("Settings.maxIterations must be >= 1, got ", maxIterations);
+    if (!(positive("timeLimit", timeLimit, true) && positive("feasTol", feasTol, false) &&
+          positive("gapAbsTol", gapAbsTol, true) && positive("gapRelTol", gapRelTol, true) &&
+          positive("infTol", infTol, false) && positive("staticReg", staticReg, true) &&
+          positive("dynamicRegEps", dynamicRegEps, true) && positive("dynamicRegDelta", dynamicRegDelta, false)))
+        return false;
+    if (refineSteps < 0) return fail("Settings.refineSteps must be >= 0, got ", refineSteps);
+    if (!(stepFraction > 0 && stepFraction < 1))
+        return fail("Settings.stepFraction must be in (0, 1), got ", stepFraction);
+    if (std::isnan(earlyExitBound)) return fail("Settings.earlyExitBound must not be NaN");
+    return true;
 }
 
 std::string Info::brief() const {
