@@ -75,7 +75,6 @@ void SparseLdl::analyse(int n, const int* colStart, const int* rowIndex) {
     for (int i = 0; i < n; ++i) Lp_[i + 1] += Lp_[i];
     Li_.assign(Lp_[n], 0);
     Lx_.assign(Lp_[n], 0.0);
-    D_.assign(n, 0.0);
     Dinv_.assign(n, 0.0);
     yVals_.assign(n, 0.0);
 
@@ -143,28 +142,24 @@ int SparseLdl::factor(const double* Kx, const int* sign, double eps, double delt
             dk = sign[k] * delta;
             ++replaced;
         }
-        D_[k] = dk;
         Dinv_[k] = 1 / dk;
     }
     return replaced;
 }
 
 void SparseLdl::saveFactor() {
-    // factor() overwrites every value of L and D, whatever the storage held before.
-    if (savedLx_.size() != Lx_.size() || savedD_.size() != D_.size()) {
+    // factor() overwrites every value of L and D⁻¹, whatever the storage held before.
+    if (savedLx_.size() != Lx_.size() || savedDinv_.size() != Dinv_.size()) {
         savedLx_ = Lx_;
-        savedD_ = D_;
         savedDinv_ = Dinv_;
         return;
     }
     Lx_.swap(savedLx_);
-    D_.swap(savedD_);
     Dinv_.swap(savedDinv_);
 }
 
 void SparseLdl::restoreFactor() {
     Lx_.swap(savedLx_);
-    D_.swap(savedD_);
     Dinv_.swap(savedDinv_);
 }
 

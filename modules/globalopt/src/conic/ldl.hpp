@@ -59,8 +59,8 @@ private:
     int n_ = 0;
     std::vector<int> Kp_, Ki_;        // pattern of the input
     std::vector<int> etree_, Lp_, Li_;
-    std::vector<double> Lx_, D_, Dinv_;
-    std::vector<double> savedLx_, savedD_, savedDinv_;  // the factor set aside by saveFactor()
+    std::vector<double> Lx_, Dinv_;  // D itself is not kept: the solves only divide by it
+    std::vector<double> savedLx_, savedDinv_;  // the factor set aside by saveFactor()
     std::vector<int> schedStart_, schedCol_, schedPos_, diagPos_;  // the recorded elimination schedule
     std::vector<double> yVals_;                                    // workspace of factor()
 };
