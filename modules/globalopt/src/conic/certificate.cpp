@@ -41,34 +41,38 @@ VariableBounds collectBounds(const Problem& p) {
     bnd.loQ = bnd.hiQ = bnd.loG = bnd.hiG = Vector::Zero(n);
 
     // Count entries per row (structural non-zeros with a non-zero value) of A and the orthant rows of G.
+    struct Row {  // per row (one array, one allocation): entries, the column and value of the last one
+        int count = 0, col = -1;
+        double val = 0;
+    };
     auto singletonBounds = [&](const SparseMatrix& M, const Vector& rhs, int rowsUsed, bool equality) {
-        std::vector<int> count(rowsUsed, 0), col(rowsUsed, -1);
-        std::vector<double> val(rowsUsed, 0.0);
+        std::vector<Row> rows(rowsUsed);
         for (int j = 0; j < M.outerSize(); ++j)
             for (int k = M.outerIndexPtr()[j]; k < M.outerIndexPtr()[j + 1]; ++k) {
                 const int i = M.innerIndexPtr()[k];
                 if (i >= rowsUsed || M.valuePtr()[k] == 0) continue;
-                count[i]++;
-                col[i] = j;
-                val[i] = M.valuePtr()[k];
+                rows[i].count++;
+                rows[i].col = j;
+                rows[i].val = M.valuePtr()[k];
             }
         for (int i = 0; i < rowsUsed; ++i) {
-            if (count[i] != 1) continue;
-            const double q = rhs[i] / val[i];
+            if (rows[i].count != 1) continue;
+            const double val = rows[i].val;
+            const double q = rhs[i] / val;
             const double slack = std::abs(q) * 4 * kEps + std::numeric_limits<double>::denorm_min();
-            const int j = col[i];
+            const int j = rows[i].col;
             // G row: val·x_j ≤ rhs. A row: val·x_j = rhs.
-            if (equality || val[i] > 0) bnd.hi[j] = std::min(bnd.hi[j], q + slack);
-            if (equality || val[i] < 0) bnd.lo[j] = std::max(bnd.lo[j], q - slack);
-            if (!equality && val[i] > 0 && (bnd.hiRow[j] < 0 || q < bnd.hiQ[j])) {
+            if (equality || val > 0) bnd.hi[j] = std::min(bnd.hi[j], q + slack);
+            if (equality || val < 0) bnd.lo[j] = std::max(bnd.lo[j], q - slack);
+            if (!equality && val > 0 && (bnd.hiRow[j] < 0 || q < bnd.hiQ[j])) {
                 bnd.hiRow[j] = i;
                 bnd.hiQ[j] = q;
-                bnd.hiG[j] = val[i];
+                bnd.hiG[j] = val;
             }
-            if (!equality && val[i] < 0 && (bnd.loRow[j] < 0 || q > bnd.loQ[j])) {
+            if (!equality && val < 0 && (bnd.loRow[j] < 0 || q > bnd.loQ[j])) {
                 bnd.loRow[j] = i;
                 bnd.loQ[j] = q;
-                bnd.loG[j] = -val[i];
+                bnd.loG[j] = -val;
             }
         }
     };

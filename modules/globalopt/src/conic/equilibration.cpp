@@ -13,15 +13,15 @@ constexpr double kMinScale = 1e-2, kMaxScale = 1e2;
 
 double clampScale(double v) { return std::min(kMaxScale, std::max(kMinScale, v)); }
 
-/// Running ∞-norms of the rows and columns of diag(E) M diag(D).
-void norms(const SparseMatrix& M, const Vector& E, const Vector& D, Vector& col, Vector& row) {
+/// Running ∞-norms of the rows and columns of diag(E) M diag(D) (col: M.cols(), row: M.rows()).
+void norms(const SparseMatrix& M, const Vector& E, const Vector& D, double* col, double* row) {
     // Maxima are exact and order-free: the column's runs as four partial maxima (the long columns of
     // the shared unknowns would otherwise be one chain of dependent max operations).
     const int* colStart = M.outerIndexPtr();
     const int* rowIndex = M.innerIndexPtr();
     const double* val = M.valuePtr();
     const double* e = E.data();
-    double* r = row.data();
+    double* r = row;
     for (int j = 0; j < M.outerSize(); ++j) {
         const double dj = D[j];
         double c0 = col[j], c1 = 0, c2 = 0, c3 = 0;  // in registers: through col it could alias row
@@ -54,9 +54,9 @@ void norms(const SparseMatrix& M, const Vector& E, const Vector& D, Vector& col,
 /// without a branch, every entry's quotient computed and the kept ones selected, so that the
 /// compiler vectorises the square roots and divisions (built with -fno-math-errno, see
 /// CMakeLists.txt): they were most of the sweep's time, one at a time on the divider.
-void rescale(Vector& scale, const Vector& norm) {
+void rescale(Vector& scale, const double* norm) {
     double* sc = scale.data();
-    const double* nr = norm.data();
+    const double* nr = norm;
     for (Eigen::Index i = 0; i < scale.size(); ++i) {
         const double v = clampScale(sc[i] / std::sqrt(nr[i]));
         sc[i] = nr[i] > 0 ? v : sc[i];
@@ -72,11 +72,13 @@ void Equilibration::compute(const SparseMatrix& A, const SparseMatrix& G, const 
     EA = Vector::Ones(A.rows());
     EG = Vector::Ones(G.rows());
     sigma = 1;
-    Vector col(n), rowA(A.rows()), rowG(G.rows());
+    // The norms of the columns, of A's rows and of G's rows, one after another in one vector.
+    Vector work(n + A.rows() + G.rows());
+    double* col = work.data();
+    double* rowA = col + n;
+    double* rowG = rowA + A.rows();
     for (int it = 0; it < iterations; ++it) {
-        col.setZero();
-        rowA.setZero();
-        rowG.setZero();
+        work.setZero();
         norms(A, EA, D, col, rowA);
         norms(G, EG, D, col, rowG);
         rescale(D, col);

@@ -84,23 +84,21 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
         });
     for (int j = 0; j < dim_; ++j) pat.start[j + 1] += pat.start[j];
     pat.index.resize(pat.start[dim_]);
-    {
-        std::vector<int> next(pat.start.begin(), pat.start.end() - 1);
-        forEachEntry(
-            [&](int r, int c, int&) {
-                pat.index[next[c]++] = r;
-                if (r != c) pat.index[next[r]++] = c;
-            },
-            [&](int j, int o, const int* rows, int count, int*) {
-                int q = next[j];
-                for (int k = 0; k < count; ++k) {
-                    const int r = o + rows[k];
-                    pat.index[next[r]++] = j;
-                    pat.index[q++] = r;
-                }
-                next[j] = q;
-            });
-    }
+    std::vector<int> next(pat.start.begin(), pat.start.end() - 1);  // the fill positions (again below)
+    forEachEntry(
+        [&](int r, int c, int&) {
+            pat.index[next[c]++] = r;
+            if (r != c) pat.index[next[r]++] = c;
+        },
+        [&](int j, int o, const int* rows, int count, int*) {
+            int q = next[j];
+            for (int k = 0; k < count; ++k) {
+                const int r = o + rows[k];
+                pat.index[next[r]++] = j;
+                pat.index[q++] = r;
+            }
+            next[j] = q;
+        });
     int trailing = 0;
     std::vector<char> shared;
     // The arrow structure with small terms: ordered term by term, no global minimum degree.
@@ -160,38 +158,36 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     // column need no order for the up-looking factorisation); writes each entry's slot.
     Kp_.assign(dim_ + 1, 0);
     forEachEntry([&](int r, int c, int&) { Kp_[std::max(perm_[r], perm_[c]) + 1]++; },
-                 [&](int j, int o, const int* rows, int count, int*) {
-                     const int pj = perm_[j];
-                     int own = 0;  // the entries in column pj (those whose other node comes first)
-                     for (int k = 0; k < count; ++k) {
-                         const int pi = perm_[o + rows[k]];
-                         if (pi > pj) Kp_[pi + 1]++;
-                         else ++own;
-                     }
-                     Kp_[pj + 1] += own;
-                 });
+        [&](int j, int o, const int* rows, int count, int*) {
+            const int pj = perm_[j];
+            int own = 0;  // the entries in column pj (those whose other node comes first)
+            for (int k = 0; k < count; ++k) {
+                const int pi = perm_[o + rows[k]];
+                if (pi > pj) Kp_[pi + 1]++;
+                else ++own;
+            }
+            Kp_[pj + 1] += own;
+        });
     for (int j = 0; j < dim_; ++j) Kp_[j + 1] += Kp_[j];
-    {
-        std::vector<int> next(Kp_.begin(), Kp_.end() - 1);
-        Ki_.resize(numEntries);
-        forEachEntry(
-            [&](int r, int c, int& slot) {
-                const int i = perm_[r], j = perm_[c];
-                slot = next[std::max(i, j)]++;
-                Ki_[slot] = std::min(i, j);
-            },
-            [&](int j, int o, const int* rows, int count, int* slots) {
-                const int pj = perm_[j];
-                int q = next[pj];
-                for (int k = 0; k < count; ++k) {
-                    const int pi = perm_[o + rows[k]];
-                    const int slot = pi > pj ? next[pi]++ : q++;
-                    slots[k] = slot;
-                    Ki_[slot] = std::min(pi, pj);
-                }
-                next[pj] = q;
-            });
-    }
+    next.assign(Kp_.begin(), Kp_.end() - 1);
+    Ki_.resize(numEntries);
+    forEachEntry(
+        [&](int r, int c, int& slot) {
+            const int i = perm_[r], j = perm_[c];
+            slot = next[std::max(i, j)]++;
+            Ki_[slot] = std::min(i, j);
+        },
+        [&](int j, int o, const int* rows, int count, int* slots) {
+            const int pj = perm_[j];
+            int q = next[pj];
+            for (int k = 0; k < count; ++k) {
+                const int pi = perm_[o + rows[k]];
+                const int slot = pi > pj ? next[pi]++ : q++;
+                slots[k] = slot;
+                Ki_[slot] = std::min(pi, pj);
+            }
+            next[pj] = q;
+        });
     ldl_.analyse(dim_, Kp_, Ki_, trailing);
 
     Kx_.assign(numEntries, 0.0);
