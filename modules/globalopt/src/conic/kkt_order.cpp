@@ -36,8 +36,11 @@ std::vector<int> arrowOrder(const Graph& pat, int n,
                             const std::vector<int>& base, std::vector<char>& shared) {
     const int N = pat.size();
     if (!markShared(pat, n, 16, 8, shared)) return {};
-    // connected components of the graph without the shared nodes
+    // Connected components of the graph without the shared nodes, and the boundary nodes (those
+    // adjacent to the shared block): within a component they go last (they carry its Schur
+    // complement update; eliminating them early spreads the shared columns over the term).
     std::vector<int> comp(N, -1), stack;
+    std::vector<char> boundary(N, 0);
     stack.reserve(N);  // each node is pushed at most once
     int numComp = 0;
     for (int s0 = 0; s0 < N; ++s0) {
@@ -49,7 +52,9 @@ std::vector<int> arrowOrder(const Graph& pat, int n,
             stack.pop_back();
             for (int k = pat.start[v]; k < pat.start[v + 1]; ++k) {
                 const int w = pat.index[k];
-                if (!shared[w] && comp[w] < 0) {
+                if (shared[w]) {
+                    boundary[v] = 1;
+                } else if (comp[w] < 0) {
                     comp[w] = numComp;
                     stack.push_back(w);
                 }
@@ -58,13 +63,6 @@ std::vector<int> arrowOrder(const Graph& pat, int n,
         ++numComp;
     }
     if (numComp < 2) return {};
-    // within a component, the nodes adjacent to the shared block go last (they carry its Schur
-    // complement update; eliminating them early spreads the shared columns over the term)
-    std::vector<char> boundary(N, 0);
-    for (int v = 0; v < N; ++v)
-        if (!shared[v])
-            for (int k = pat.start[v]; k < pat.start[v + 1]; ++k)
-                if (shared[pat.index[k]]) boundary[v] = 1;
     // The order: components by the earliest base position of their nodes, each its inner nodes then
     // its boundary nodes, the shared nodes after all of them; each group in base order. Buckets
     // filled in base order give it without a sort (base is a permutation, so there are no ties).
