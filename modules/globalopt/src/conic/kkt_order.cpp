@@ -4,7 +4,7 @@
 #include <opencv2/core.hpp>
 
 #include <algorithm>
-#include <queue>
+#include <functional>
 #include <utility>
 
 namespace cv {
@@ -18,15 +18,15 @@ namespace {
 /// structure.
 bool markShared(const Graph& pat, int n, int minThreshold, int factor, std::vector<char>& shared) {
     const int N = pat.size();
-    std::vector<int> degree(N);
-    for (int j = 0; j < N; ++j) degree[j] = pat.start[j + 1] - pat.start[j];
-    std::vector<int> sortedDeg(degree);
+    auto degree = [&](int j) { return pat.start[j + 1] - pat.start[j]; };
+    std::vector<int> sortedDeg(N);
+    for (int j = 0; j < N; ++j) sortedDeg[j] = degree(j);
     std::nth_element(sortedDeg.begin(), sortedDeg.begin() + N / 2, sortedDeg.end());
     const int threshold = std::max(minThreshold, factor * sortedDeg[N / 2]);
     shared.assign(N, 0);
     int numShared = 0;
     for (int j = 0; j < n; ++j)
-        if (degree[j] > threshold) shared[j] = 1, ++numShared;
+        if (degree(j) > threshold) shared[j] = 1, ++numShared;
     return numShared > 0 && numShared <= N / 4;
 }
 
@@ -36,8 +36,12 @@ std::vector<int> arrowOrder(const Graph& pat, int n,
                             const std::vector<int>& base, std::vector<char>& shared) {
     const int N = pat.size();
     if (!markShared(pat, n, 16, 8, shared)) return {};
-    // connected components of the graph without the shared nodes
+    // Connected components of the graph without the shared nodes, and the boundary nodes (those
+    // adjacent to the shared block): within a component they go last (they carry its Schur
+    // complement update; eliminating them early spreads the shared columns over the term).
     std::vector<int> comp(N, -1), stack;
+    std::vector<char> boundary(N, 0);
+    stack.reserve(N);  // each node is pushed at most once
     int numComp = 0;
     for (int s0 = 0; s0 < N; ++s0) {
         if (shared[s0] || comp[s0] >= 0) continue;
@@ -48,7 +52,9 @@ std::vector<int> arrowOrder(const Graph& pat, int n,
             stack.pop_back();
             for (int k = pat.start[v]; k < pat.start[v + 1]; ++k) {
                 const int w = pat.index[k];
-                if (!shared[w] && comp[w] < 0) {
+                if (shared[w]) {
+                    boundary[v] = 1;
+                } else if (comp[w] < 0) {
                     comp[w] = numComp;
                     stack.push_back(w);
                 }
@@ -57,13 +63,6 @@ std::vector<int> arrowOrder(const Graph& pat, int n,
         ++numComp;
     }
     if (numComp < 2) return {};
-    // within a component, the nodes adjacent to the shared block go last (they carry its Schur
-    // complement update; eliminating them early spreads the shared columns over the term)
-    std::vector<char> boundary(N, 0);
-    for (int v = 0; v < N; ++v)
-        if (!shared[v])
-            for (int k = pat.start[v]; k < pat.start[v + 1]; ++k)
-                if (shared[pat.index[k]]) boundary[v] = 1;
     // The order: components by the earliest base position of their nodes, each its inner nodes then
     // its boundary nodes, the shared nodes after all of them; each group in base order. Buckets
     // filled in base order give it without a sort (base is a permutation, so there are no ties).
@@ -120,6 +119,7 @@ std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
 
     std::vector<int> perm(N, -1), nodes, stack, local(N, -1);
     nodes.reserve(kMaxComp);
+    stack.reserve(N);  // each node is pushed at most once
     std::vector<char> seen(N, 0);
     Mask orig[kMaxComp], adj[kMaxComp];
     int waiting[kMaxComp];
@@ -211,33 +211,53 @@ std::vector<int> stableOrder(const Graph& pat, int n, int p,
                              const std::vector<int>& base) {
     const int N = pat.size();
     auto type = [&](int v) { return v < n ? 1 : (v < n + p ? 2 : 0); };  // 0 cone row, 1 variable, 2 equality
+    // One scratch allocation: waiting, byBase, late (below).
+    std::vector<int> scratch(3 * static_cast<size_t>(N), 0), perm(N, -1);
+    int* waiting = scratch.data();
+    int* byBase = waiting + N;
+    int* late = byBase + N;
     // waiting[v]: how many more eliminations v needs (a variable: one cone row; an equality: each
-    // of its variables); 0 = may go.
-    std::vector<int> waiting(N, 0);
-    for (int v = 0; v < N; ++v) {
-        if (type(v) == 0) continue;
+    // of its variables); 0 = may go. Cone rows come after the n + p others. numWaiting[t]: the nodes
+    // of type t still waiting (once none is, the nodes that could unlock them skip the search).
+    int numWaiting[3] = {0, 0, 0};
+    for (int v = 0; v < n + p; ++v) {
         int count = 0;
         for (int k = pat.start[v]; k < pat.start[v + 1]; ++k) {
             const int w = pat.index[k];
-            if (w != v && type(w) == (type(v) == 1 ? 0 : 1)) ++count;
+            count += v < n ? w >= n + p : w < n;
         }
-        waiting[v] = type(v) == 1 ? std::min(count, 1) : count;
+        waiting[v] = v < n ? std::min(count, 1) : count;
+        if (waiting[v] > 0) ++numWaiting[type(v)];
     }
-    using Item = std::pair<int, int>;  // (base position, node)
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-    for (int v = 0; v < N; ++v)
-        if (waiting[v] == 0) queue.push({base[v], v});
-    std::vector<int> perm(N, -1);
-    int next = 0;
-    while (!queue.empty()) {
-        const int v = queue.top().second;
-        queue.pop();
+    // The ready node earliest in base goes next. Positions are scanned in base order; a node that
+    // becomes ready behind the scan (its position already passed) is earlier than every node the
+    // scan has not reached, so those wait in a heap that goes first (late: a min-heap of positions).
+    // That is the order of one priority queue over all ready nodes (positions are distinct), without
+    // a heap operation per node.
+    for (int v = 0; v < N; ++v) byBase[base[v]] = v;
+    int next = 0, scan = 0, numLate = 0;
+    while (true) {
+        int v;
+        if (numLate > 0) {
+            std::pop_heap(late, late + numLate, std::greater<int>());
+            v = byBase[late[--numLate]];
+        } else {
+            while (scan < N && waiting[byBase[scan]] != 0) ++scan;
+            if (scan == N) break;
+            v = byBase[scan++];
+        }
         perm[v] = next++;
         const int unlocks = type(v) == 0 ? 1 : (type(v) == 1 ? 2 : -1);
-        if (unlocks < 0) continue;
+        if (unlocks < 0 || numWaiting[unlocks] == 0) continue;
         for (int k = pat.start[v]; k < pat.start[v + 1]; ++k) {
             const int w = pat.index[k];
-            if (type(w) == unlocks && waiting[w] > 0 && --waiting[w] == 0) queue.push({base[w], w});
+            if (type(w) == unlocks && waiting[w] > 0 && --waiting[w] == 0) {
+                --numWaiting[unlocks];
+                if (base[w] < scan) {
+                    late[numLate++] = base[w];
+                    std::push_heap(late, late + numLate, std::greater<int>());
+                }
+            }
         }
     }
     CV_Assert(next == N);

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace cv {
 namespace globalopt {
@@ -30,9 +31,13 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     const int* Gi = G.innerIndexPtr();
 
     // The entries of the upper triangle in the original order: x diagonal, A, G, y diagonal, orthant
-    // diagonal, each SOC block row by row. forEachEntry(f) calls f(row, col, slot) for each, slot the
-    // entry's element of posDiagX_, posA_, …, which receives its position in Kx_; the passes below
-    // enumerate the entries again rather than store them.
+    // diagonal, each SOC block row by row. forEachEntry(f, column) calls f(row, col, slot) for each
+    // diagonal and SOC entry, slot the entry's element of posDiagX_, posDiagY_, …, which receives its
+    // position in Kx_, and column(j, o, rows, count, slots) for each column j of A and of G: the
+    // entries (j, o + rows[k]), k < count, with their slots in posA_ / posG_. A column shares its
+    // node j, so the passes keep what they count or fill for j in a register rather than in memory
+    // (each entry would wait on the previous one's store). The passes below enumerate the entries
+    // again rather than store them.
     const int numA = static_cast<int>(A.nonZeros()), numG = static_cast<int>(G.nonZeros());
     posDiagX_.resize(n_);
     posA_.resize(numA);
@@ -47,12 +52,10 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     }
     numEntries += numSocEntries;
     posSoc_.resize(numSocEntries);
-    auto forEachEntry = [&](auto&& f) {
+    auto forEachEntry = [&](auto&& f, auto&& column) {
         for (int j = 0; j < n_; ++j) f(j, j, posDiagX_[j]);
-        for (int j = 0; j < n_; ++j)
-            for (int k = Ap[j]; k < Ap[j + 1]; ++k) f(j, yo + Ai[k], posA_[k]);
-        for (int j = 0; j < n_; ++j)
-            for (int k = Gp[j]; k < Gp[j + 1]; ++k) f(j, zo + Gi[k], posG_[k]);
+        for (int j = 0; j < n_; ++j) column(j, yo, Ai + Ap[j], Ap[j + 1] - Ap[j], posA_.data() + Ap[j]);
+        for (int j = 0; j < n_; ++j) column(j, zo, Gi + Gp[j], Gp[j + 1] - Gp[j], posG_.data() + Gp[j]);
         for (int i = 0; i < p_; ++i) f(yo + i, yo + i, posDiagY_[i]);
         for (int i = 0; i < cones.nonneg(); ++i) f(zo + i, zo + i, posOrth_[i]);
         int* slot = posSoc_.data();
@@ -68,35 +71,32 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     // The symmetric pattern (both triangles) by counting: every KKT position is one entry.
     Graph pat;
     pat.start.assign(dim_ + 1, 0);
-    forEachEntry([&](int r, int c, int&) {
-        pat.start[c + 1]++;
-        if (r != c) pat.start[r + 1]++;
-    });
+    forEachEntry(
+        [&](int r, int c, int&) {
+            pat.start[c + 1]++;
+            if (r != c) pat.start[r + 1]++;
+        },
+        [&](int j, int o, const int* rows, int count, int*) {
+            pat.start[j + 1] += count;
+            for (int k = 0; k < count; ++k) pat.start[o + rows[k] + 1]++;
+        });
     for (int j = 0; j < dim_; ++j) pat.start[j + 1] += pat.start[j];
     pat.index.resize(pat.start[dim_]);
-    {
-        std::vector<int> next(pat.start.begin(), pat.start.end() - 1);
-        forEachEntry([&](int r, int c, int&) {
+    std::vector<int> next(pat.start.begin(), pat.start.end() - 1);  // the fill positions (again below)
+    forEachEntry(
+        [&](int r, int c, int&) {
             pat.index[next[c]++] = r;
             if (r != c) pat.index[next[r]++] = c;
+        },
+        [&](int j, int o, const int* rows, int count, int*) {
+            int q = next[j];
+            for (int k = 0; k < count; ++k) {
+                const int r = o + rows[k];
+                pat.index[next[r]++] = j;
+                pat.index[q++] = r;
+            }
+            next[j] = q;
         });
-    }
-    // Upper-triangle CSC of the permuted pattern by a counting sort on the column (rows within a
-    // column need no order for the up-looking factorisation); writes each entry's slot.
-    // Returns the cost of factoring it.
-    auto buildPattern = [&](const std::vector<int>& perm, bool cost) {
-        Kp_.assign(dim_ + 1, 0);
-        forEachEntry([&](int r, int c, int&) { Kp_[std::max(perm[r], perm[c]) + 1]++; });
-        for (int j = 0; j < dim_; ++j) Kp_[j + 1] += Kp_[j];
-        std::vector<int> next(Kp_.begin(), Kp_.end() - 1);
-        Ki_.resize(numEntries);
-        forEachEntry([&](int r, int c, int& slot) {
-            const int i = perm[r], j = perm[c];
-            slot = next[std::max(i, j)]++;
-            Ki_[slot] = std::min(i, j);
-        });
-        return cost ? SparseLdl::factorCost(dim_, Kp_, Ki_) : 0.0;
-    };
     int trailing = 0;
     std::vector<char> shared;
     // The arrow structure with small terms: ordered term by term, no global minimum degree.
@@ -110,6 +110,7 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
         const std::vector<char> coupling = coneCouplingColumns(n_, Gp, Gi, socOfRow, dim_);
         if (!coupling.empty()) local = localArrowOrder(pat, n_, p_, shared, &coupling);
     }
+    bool haveOrder = false;
     if (!local.empty()) {
         if (!isStableOrder(pat, n_, p_, local)) local = stableOrder(pat, n_, p_, local);  // built stable
         int first = dim_;
@@ -117,30 +118,28 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
             if (shared[v]) first = std::min(first, local[v]);
         const int s = dim_ - first;
         if (s <= 64 && double(dim_ - s) * s <= 4e6) {
-            perm_ = local;
+            perm_ = std::move(local);
             trailing = s;
-            buildPattern(perm_, false);
-        } else {
-            local.clear();
+            haveOrder = true;
         }
     }
-    if (local.empty()) {
+    if (!haveOrder) {
         // Eigen's AMD on that pattern directly (AMDOrdering would first form A + Aᵀ, which is most of
-        // its cost here); it overwrites its argument.
+        // its cost here). It overwrites its argument, reads none of its values, and first enlarges it
+        // by nnz/5 + 2·dim entries of elbow room: reserved here, so that it does not reallocate.
         Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P;
         {
+            const Eigen::Index nnz = static_cast<Eigen::Index>(pat.index.size());
             Eigen::SparseMatrix<double, Eigen::ColMajor, int> work(dim_, dim_);
-            work.resizeNonZeros(static_cast<Eigen::Index>(pat.index.size()));
+            work.reserve(nnz + nnz / 5 + 2 * Eigen::Index(dim_));
+            work.resizeNonZeros(nnz);
             std::copy(pat.start.begin(), pat.start.end(), work.outerIndexPtr());
             std::copy(pat.index.begin(), pat.index.end(), work.innerIndexPtr());
-            std::fill(work.valuePtr(), work.valuePtr() + pat.index.size(), 1.0);
             Eigen::internal::minimum_degree_ordering(work, P);
         }
         std::vector<int> amdOrder(dim_);
         for (int i = 0; i < dim_; ++i) amdOrder[P.indices()[i]] = i;
         amdOrder = stableOrder(pat, n_, p_, amdOrder);
-        perm_ = amdOrder;
-        const double costAmd = buildPattern(amdOrder, true);
         std::vector<int> arrow = arrowOrder(pat, n_, amdOrder, shared);
         if (!arrow.empty()) {
             arrow = stableOrder(pat, n_, p_, arrow);
@@ -148,18 +147,54 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
             for (int v = 0; v < dim_; ++v)
                 if (shared[v]) first = std::min(first, arrow[v]);
             // The arrow order factors its trailing block densely (BlockLdl), which pays whenever the
-            // sparse part is no dearer than the minimum-degree factor; bounded so W stays small.
+            // sparse part is no dearer than the minimum-degree factor; bounded so W stays small. The
+            // costs come from the symmetric pattern and the order: only the chosen order's permuted
+            // pattern is built (below).
             const int s = dim_ - first;
-            if (s <= 64 && double(dim_ - s) * s <= 4e6) {
-                if (buildPattern(arrow, true) <= costAmd) {
-                    perm_ = arrow;
-                    trailing = s;
-                } else {
-                    buildPattern(perm_, false);  // back to the minimum-degree pattern
-                }
+            if (s <= 64 && double(dim_ - s) * s <= 4e6 &&
+                SparseLdl::factorCost(dim_, pat.start, pat.index, arrow) <=
+                    SparseLdl::factorCost(dim_, pat.start, pat.index, amdOrder)) {
+                perm_ = std::move(arrow);
+                trailing = s;
+                haveOrder = true;
             }
         }
+        if (!haveOrder) perm_ = std::move(amdOrder);
     }
+    // Upper-triangle CSC of the permuted pattern by a counting sort on the column (rows within a
+    // column need no order for the up-looking factorisation); writes each entry's slot.
+    Kp_.assign(dim_ + 1, 0);
+    forEachEntry([&](int r, int c, int&) { Kp_[std::max(perm_[r], perm_[c]) + 1]++; },
+        [&](int j, int o, const int* rows, int count, int*) {
+            const int pj = perm_[j];
+            int own = 0;  // the entries in column pj (those whose other node comes first)
+            for (int k = 0; k < count; ++k) {
+                const int pi = perm_[o + rows[k]];
+                if (pi > pj) Kp_[pi + 1]++;
+                else ++own;
+            }
+            Kp_[pj + 1] += own;
+        });
+    for (int j = 0; j < dim_; ++j) Kp_[j + 1] += Kp_[j];
+    next.assign(Kp_.begin(), Kp_.end() - 1);
+    Ki_.resize(numEntries);
+    forEachEntry(
+        [&](int r, int c, int& slot) {
+            const int i = perm_[r], j = perm_[c];
+            slot = next[std::max(i, j)]++;
+            Ki_[slot] = std::min(i, j);
+        },
+        [&](int j, int o, const int* rows, int count, int* slots) {
+            const int pj = perm_[j];
+            int q = next[pj];
+            for (int k = 0; k < count; ++k) {
+                const int pi = perm_[o + rows[k]];
+                const int slot = pi > pj ? next[pi]++ : q++;
+                slots[k] = slot;
+                Ki_[slot] = std::min(pi, pj);
+            }
+            next[pj] = q;
+        });
     ldl_.analyse(dim_, Kp_, Ki_, trailing);
 
     Kx_.assign(numEntries, 0.0);

@@ -2,19 +2,30 @@
 
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace cv {
 namespace globalopt {
 namespace conic {
 
-double SparseLdl::factorCost(int n, const std::vector<int>& colStart, const std::vector<int>& rowIndex,
-                             long* nonzeros) {
-    std::vector<int> etree(n, -1), work(n, 0), colCount(n, 0);
+double SparseLdl::factorCost(int n, const std::vector<int>& start, const std::vector<int>& index,
+                             const std::vector<int>& perm, long* nonzeros) {
+    // The etree and column counts as analyse() computes them, column j of the permuted upper
+    // triangle being the neighbours of node inv[j] that come before it: the counts do not depend on
+    // the order in which a column's rows are visited.
+    std::vector<int> scratch(4 * static_cast<size_t>(n), 0);
+    int* etree = scratch.data();
+    int* work = etree + n;
+    int* colCount = work + n;
+    int* inv = colCount + n;
+    for (int v = 0; v < n; ++v) inv[perm[v]] = v;
+    std::fill(etree, etree + n, -1);
     for (int j = 0; j < n; ++j) {
         work[j] = j;
-        for (int p = colStart[j]; p < colStart[j + 1]; ++p) {
-            int i = rowIndex[p];
+        const int v = inv[j];
+        for (int p = start[v]; p < start[v + 1]; ++p) {
+            int i = perm[index[p]];
             while (i < j && work[i] != j) {
                 if (etree[i] == -1) etree[i] = j;
                 ++colCount[i];
@@ -64,7 +75,6 @@ void SparseLdl::analyse(int n, const int* colStart, const int* rowIndex) {
     for (int i = 0; i < n; ++i) Lp_[i + 1] += Lp_[i];
     Li_.assign(Lp_[n], 0);
     Lx_.assign(Lp_[n], 0.0);
-    D_.assign(n, 0.0);
     Dinv_.assign(n, 0.0);
     yVals_.assign(n, 0.0);
 
@@ -72,16 +82,22 @@ void SparseLdl::analyse(int n, const int* colStart, const int* rowIndex) {
     // (found through the etree) and writes L(k, cidx) at a position that only depends on the
     // pattern. Recorded once here, factor() just replays it — no etree walks, no markers.
     // One step per nonzero of L.
+    // The same pass finds each column's diagonal entry (diagPos_).
     schedStart_.assign(n + 1, 0);
     schedCol_.resize(Lp_[n]);
     schedPos_.resize(Lp_[n]);
+    diagPos_.assign(n, -1);
     int step = 0;
     for (int i = 0; i < n; ++i) next[i] = Lp_[i];
     for (int k = 0; k < n; ++k) {
         int nnzY = 0;
         for (int p = Kp_[k]; p < Kp_[k + 1]; ++p) {
             const int bidx = Ki_[p];
-            if (bidx == k || inRow[bidx]) continue;
+            if (bidx == k) {
+                diagPos_[k] = p;
+                continue;
+            }
+            if (inRow[bidx]) continue;
             int nnzE = 0;
             int nextIdx = bidx;
             while (nextIdx != -1 && nextIdx < k && !inRow[nextIdx]) {
@@ -101,10 +117,6 @@ void SparseLdl::analyse(int n, const int* colStart, const int* rowIndex) {
         }
         schedStart_[k + 1] = step;
     }
-    diagPos_.assign(n, -1);
-    for (int k = 0; k < n; ++k)
-        for (int p = Kp_[k]; p < Kp_[k + 1]; ++p)
-            if (Ki_[p] == k) diagPos_[k] = p;
 }
 
 int SparseLdl::factor(const double* Kx, const int* sign, double eps, double delta) {
@@ -130,28 +142,24 @@ int SparseLdl::factor(const double* Kx, const int* sign, double eps, double delt
             dk = sign[k] * delta;
             ++replaced;
         }
-        D_[k] = dk;
         Dinv_[k] = 1 / dk;
     }
     return replaced;
 }
 
 void SparseLdl::saveFactor() {
-    // factor() overwrites every value of L and D, whatever the storage held before.
-    if (savedLx_.size() != Lx_.size() || savedD_.size() != D_.size()) {
+    // factor() overwrites every value of L and D⁻¹, whatever the storage held before.
+    if (savedLx_.size() != Lx_.size() || savedDinv_.size() != Dinv_.size()) {
         savedLx_ = Lx_;
-        savedD_ = D_;
         savedDinv_ = Dinv_;
         return;
     }
     Lx_.swap(savedLx_);
-    D_.swap(savedD_);
     Dinv_.swap(savedDinv_);
 }
 
 void SparseLdl::restoreFactor() {
     Lx_.swap(savedLx_);
-    D_.swap(savedD_);
     Dinv_.swap(savedDinv_);
 }
 

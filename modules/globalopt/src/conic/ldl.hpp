@@ -17,10 +17,11 @@ public:
     /// (colStart has n + 1 entries; both are copied).
     void analyse(int n, const int* colStart, const int* rowIndex);
 
-    /// Work of one factorisation and two solves with that pattern (multiply-adds), and nnz(L),
-    /// without allocating the factor: to compare orderings.
-    static double factorCost(int n, const std::vector<int>& colStart, const std::vector<int>& rowIndex,
-                             long* nonzeros = nullptr);
+    /// Work of one factorisation and two solves (multiply-adds), and nnz(L), for the matrix with
+    /// the symmetric pattern start/index (CSC, both triangles) permuted by perm (perm[old] = new),
+    /// without forming the permuted pattern or allocating the factor: to compare orderings.
+    static double factorCost(int n, const std::vector<int>& start, const std::vector<int>& index,
+                             const std::vector<int>& perm, long* nonzeros = nullptr);
 
     /// Numeric factorisation of the values Kx (same pattern). sign[k] = ±1 is the expected sign
     /// of pivot k. Returns the number of pivots replaced by dynamic regularisation.
@@ -58,8 +59,8 @@ private:
     int n_ = 0;
     std::vector<int> Kp_, Ki_;        // pattern of the input
     std::vector<int> etree_, Lp_, Li_;
-    std::vector<double> Lx_, D_, Dinv_;
-    std::vector<double> savedLx_, savedD_, savedDinv_;  // the factor set aside by saveFactor()
+    std::vector<double> Lx_, Dinv_;  // D itself is not kept: the solves only divide by it
+    std::vector<double> savedLx_, savedDinv_;  // the factor set aside by saveFactor()
     std::vector<int> schedStart_, schedCol_, schedPos_, diagPos_;  // the recorded elimination schedule
     std::vector<double> yVals_;                                    // workspace of factor()
 };
