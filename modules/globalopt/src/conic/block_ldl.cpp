@@ -531,8 +531,7 @@ void BlockLdl::solve(double* x) const {
         sparse_.solve(x);
         return;
     }
-    sparse_.forwardSolve(x);
-    sparse_.diagonalSolve(x);  // x₁ = D₁⁻¹L₁₁⁻¹b₁
+    sparse_.forwardSolve(x);  // x₁ = D₁⁻¹L₁₁⁻¹b₁
     double* v[1] = {x};
     solveCouplingAnySize<1>(v);
     sparse_.backwardSolve(x);
@@ -540,7 +539,6 @@ void BlockLdl::solve(double* x) const {
 
 void BlockLdl::solve2(double* x, double* y) const {
     sparse_.forwardSolve2(x, y);
-    sparse_.diagonalSolve2(x, y);
     if (s_ == 0) {
         sparse_.backwardSolve2(x, y);
         return;

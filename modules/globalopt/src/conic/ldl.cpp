@@ -164,15 +164,14 @@ void SparseLdl::restoreFactor() {
 }
 
 void SparseLdl::forwardSolve(double* x) const {
+    // x[i] is final when column i is reached (only earlier columns write it): scaled by D⁻¹ then,
+    // the column pushed with the unscaled value — the operations of L⁻¹ then D⁻¹, in one pass
     for (int i = 0; i < n_; ++i) {
         const double xi = x[i];
+        x[i] = xi * Dinv_[i];
         if (xi == 0) continue;
         for (int j = Lp_[i]; j < Lp_[i + 1]; ++j) x[Li_[j]] -= Lx_[j] * xi;
     }
-}
-
-void SparseLdl::diagonalSolve(double* x) const {
-    for (int i = 0; i < n_; ++i) x[i] *= Dinv_[i];
 }
 
 void SparseLdl::backwardSolve(double* x) const {
@@ -184,8 +183,10 @@ void SparseLdl::backwardSolve(double* x) const {
 }
 
 void SparseLdl::forwardSolve2(double* x, double* y) const {
-    for (int i = 0; i < n_; ++i) {
+    for (int i = 0; i < n_; ++i) {  // as forwardSolve, on both
         const double xi = x[i], yi = y[i];
+        x[i] = xi * Dinv_[i];
+        y[i] = yi * Dinv_[i];
         if (xi == 0 && yi == 0) continue;
         if (xi == 0) {
             for (int j = Lp_[i]; j < Lp_[i + 1]; ++j) y[Li_[j]] -= Lx_[j] * yi;
@@ -199,13 +200,6 @@ void SparseLdl::forwardSolve2(double* x, double* y) const {
                 y[r] -= l * yi;
             }
         }
-    }
-}
-
-void SparseLdl::diagonalSolve2(double* x, double* y) const {
-    for (int i = 0; i < n_; ++i) {
-        x[i] *= Dinv_[i];
-        y[i] *= Dinv_[i];
     }
 }
 
@@ -225,7 +219,6 @@ void SparseLdl::backwardSolve2(double* x, double* y) const {
 
 void SparseLdl::solve(double* x) const {
     forwardSolve(x);
-    diagonalSolve(x);
     backwardSolve(x);
 }
 

@@ -34,14 +34,12 @@ public:
 
     /// x ← K⁻¹ x (in place), with the factor of the last factor().
     void solve(double* x) const;
-    /// The three stages of solve(): x ← L⁻¹x, x ← D⁻¹x, x ← L⁻ᵀx.
+    /// The two stages of solve(): x ← D⁻¹L⁻¹x (one pass), x ← L⁻ᵀx.
     void forwardSolve(double* x) const;
-    void diagonalSolve(double* x) const;
     void backwardSolve(double* x) const;
     /// The same stages on two right-hand sides at once (one pass over the factor; each vector gets
     /// exactly the operations the one-vector stage would make).
     void forwardSolve2(double* x, double* y) const;
-    void diagonalSolve2(double* x, double* y) const;
     void backwardSolve2(double* x, double* y) const;
 
     /// The factor, column-compressed (strictly lower part; unit diagonal implied), and D⁻¹.
