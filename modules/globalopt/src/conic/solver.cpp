@@ -43,6 +43,12 @@ Status Solver::solve() {
     auto iterate = [&]() {
         Status status = Status::MAX_ITERATIONS;
         int stalls = 0;
+        // K·sol1 = (−c, b, h), the direction of τ, every iteration: rhs is set once (the directions'
+        // right-hand sides go to rhsB).
+        d.rhs.head(d.n) = -d.cI;
+        d.rhs.segment(d.n, d.p) = d.bI;
+        d.rhs.segment(d.n + d.p, d.m) = d.h;
+        const double rhsNorm = infNorm(d.rhs);
         for (int iter = iterBase;; ++iter) {
             // --- residuals
             d.computeResiduals();
@@ -117,15 +123,12 @@ Status Solver::solve() {
             }
             const std::uint64_t t1 = phaseTicks();
             ticksScaling += t1 - t0;
-            d.rhs.head(d.n) = -d.cI;  // K·sol1 = (−c, b, h): the direction of τ
-            d.rhs.segment(d.n, d.p) = d.bI;
-            d.rhs.segment(d.n + d.p, d.m) = d.h;
             // --- affine (predictor) step: d_s = λ∘λ, d_κ = τκ; its system is solved with sol1's
             // in one pass over the factor
             const auto& lambda = d.cones.lambda();
             d.cones.product(lambda.data(), lambda.data(), d.dsCorr.data());
             d.directionRhs(1.0, d.dsCorr, d.rhsB);
-            d.factorAndSolve(false, d.mu > d.refineBelowMu ? -1 : st.refineSteps, info, true);
+            d.factorAndSolve(false, d.mu > d.refineBelowMu ? -1 : st.refineSteps, info, true, rhsNorm);
             d.directionFinish(1.0, d.tau * d.kappa, true);
             const std::uint64_t t2 = phaseTicks();
             ticksKkt += t2 - t1;
@@ -152,8 +155,10 @@ Status Solver::solve() {
             // Guard against rounding in the step length: the new s, z must be strictly interior.
             bool stepped = false;  // t1, t2 hold the new s + a·Δs, z + a·Δz
             for (int back = 0; back < 20 && a > 0; ++back) {
-                d.t1 = d.s + a * d.ds;
-                d.t2 = d.z + a * d.dz;
+                for (int i = 0; i < d.m; ++i) {  // one pass for the two (see axpyFinite)
+                    d.t1[i] = d.s[i] + a * d.ds[i];
+                    d.t2[i] = d.z[i] + a * d.dz[i];
+                }
                 if (d.cones.interior(d.t1.data()) && d.cones.interior(d.t2.data()) &&
                     d.tau + a * d.dtau > 0 && d.kappa + a * d.dkappa > 0) {
                     stepped = true;
@@ -166,7 +171,7 @@ Status Solver::solve() {
                 std::printf("     alpha_aff %.3f sigma %.3f alpha %.3f (step %.3f)\n", alphaAff, sigma, a,
                             alpha);
             if (!std::isfinite(a) || !std::isfinite(d.dtau) || !std::isfinite(d.dkappa) ||
-                !d.dx.allFinite() || !d.dy.allFinite() || !d.dz.allFinite() || !d.ds.allFinite()) {
+                !d.directionFinite) {
                 status = Status::NUMERICAL_ERROR;  // keep the last finite iterate for the report
                 break;
             }

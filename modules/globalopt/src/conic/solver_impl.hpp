@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #if defined(__x86_64__) || defined(__i386__)
 #include <x86intrin.h>
@@ -136,6 +137,29 @@ inline void addMtvAndMx(const SparseMatrix& M, const double* v, double* outT, co
     sums();
 }
 
+/// Bit 63 of the result is set iff v is not finite (exponent all ones: ±inf or NaN): the exponent
+/// field plus one in its lowest bit carries into the sign bit only then. Integer operations, so
+/// that the loops below which OR it up over a vector vectorise.
+inline std::uint64_t nonFiniteBit(double v) {
+    constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL, kExponentOne = 0x0010000000000000ULL;
+    std::uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    return (bits & kExponent) + kExponentOne;
+}
+inline bool anyNonFinite(std::uint64_t orOfNonFiniteBits) { return orOfNonFiniteBits >> 63; }
+
+/// out ← v + a·u; false if an entry of out is not finite (one pass for the two). Written as the
+/// Eigen expression v + a·u it replaces, so that the compiler contracts it (or not) alike: with
+/// -march=native, into the same fused multiply-adds.
+inline bool axpyFinite(const double* v, double a, const double* u, double* out, int len) {
+    std::uint64_t bad = 0;
+    for (int i = 0; i < len; ++i) {
+        out[i] = v[i] + a * u[i];
+        bad |= nonFiniteBit(out[i]);
+    }
+    return !anyNonFinite(bad);
+}
+
 template <typename Derived>
 double infNorm(const Eigen::MatrixBase<Derived>& v) {  // expression in, no temporary
     return v.size() ? v.template lpNorm<Eigen::Infinity>() : 0.0;
@@ -164,10 +188,11 @@ struct Solver::Impl {
     Vector rx, ry, rz;
     double rtau = 0;
     double cx = 0, by = 0, hz = 0;  // cᵀx, bᵀy, hᵀz of the last computeResiduals
-    Vector rhs, rhsB, sol1, sol2;  // stacked (x, y, z)
+    Vector rhs, rhsB, sol1, sol2;  // stacked (x, y, z); in the main loop rhs = (−c, b, h)
     Vector bestSol1, bestSol2;     // factorAndSolve: the solutions of the best δ while a larger one is tried
     Vector dx, dy, dz, ds;
     double dtau = 0, dkappa = 0;
+    bool directionFinite = true;  // dx, dy, dz, ds all finite (the corrector's directionFinish)
     Vector dsCorr, t1, t2, t3;  // length m
     Vector yScaled, zScaled, zWork, yRay, zRay;
     bool havePrevious = false;
@@ -189,13 +214,15 @@ struct Solver::Impl {
     /// Solves for the direction given the right-hand sides; fills dx, dy, dz, ds, dtau, dkappa.
     void direction(double dScale, const Vector& dsTarget, double dkappaTarget);
     /// The two halves of direction(): its right-hand side (into out; t1, t2 hold λ \ d_s, W(λ \ d_s)),
-    /// and, once sol2 solves it, the step from sol1 and sol2. newSol1: sol1 changed since the last
-    /// call (the predictor's); the corrector reuses the predictor's (c, b, h)ᵀsol1.
+    /// and, once sol2 solves it, the step from sol1 and sol2. affine: the predictor's call, after
+    /// sol1 changed (the corrector reuses its (c, b, h)ᵀsol1); it leaves Δx, Δy alone, which only
+    /// the corrector's step uses.
     void directionRhs(double dScale, const Vector& dsTarget, Vector& out);
-    void directionFinish(double dScale, double dkappaTarget, bool newSol1);
+    void directionFinish(double dScale, double dkappaTarget, bool affine);
     double q1 = 0;  // (c, b, h)ᵀsol1 of this iteration's sol1
-    /// Factors and solves K·sol1 = rhs (and, with both, K·sol2 = rhsB in the same pass).
-    void factorAndSolve(bool identity, int refine, Info& info, bool both = false);
+    /// Factors and solves K·sol1 = rhs (and, with both, K·sol2 = rhsB in the same pass). rhsNorm:
+    /// infNorm(rhs), which the main loop's constant rhs has once per solve.
+    void factorAndSolve(bool identity, int refine, Info& info, bool both, double rhsNorm);
     double mu = 0, refineBelowMu = 0;  // current μ; refine the direction solves only below this
     double stepLength(double alphaMax);
     void finish(Status status);

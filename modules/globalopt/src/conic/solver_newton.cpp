@@ -18,8 +18,7 @@ using namespace detail;
 // 0.25 seen on a random problem), and equality rows can spoil even W = I (0.33 seen): then it
 // refactors with a larger δ — the factor is only a preconditioner, refinement runs against the
 // true K — and keeps the best. refine < 0 skips the check (far from the solution).
-void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info, bool both) {
-    const double rhsNorm = infNorm(rhs);
+void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info, bool both, double rhsNorm) {
     double reg = set.staticReg, bestReg = reg, bestRes = kInf;
     auto factorWith = [&](double delta) {
         kkt.setStaticReg(delta);
@@ -85,14 +84,14 @@ void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info, bool bo
 // target λ∘λ + corrections − σμe), d_κ = dkappaTarget. Uses sol1 = K⁻¹(−c, b, h) computed this
 // iteration.
 void Solver::Impl::direction(double dScale, const Vector& dsTarget, double dkappaTarget) {
-    directionRhs(dScale, dsTarget, rhs);
+    directionRhs(dScale, dsTarget, rhsB);  // rhs keeps (−c, b, h) for the next iteration
     // Far from the solution (μ well above its final size) the regularised solve is accurate enough
     // for a Newton direction: skip the residual check and refinement, which cost as much again. So
     // also when this factor's first two solves (τ and predictor) met the target unrefined.
     const int refine = mu > refineBelowMu || kkt.lastSolveWasAccurate() ? -1 : set.refineSteps;
-    const double res2 = kkt.solve(rhs.data(), sol2.data(), refine, KktSystem::Accuracy::Direction);
+    const double res2 = kkt.solve(rhsB.data(), sol2.data(), refine, KktSystem::Accuracy::Direction);
     if (set.verbose > 1)
-        std::printf("     kkt residual %.2e (rhs %.2e)\n", res2, rhs.lpNorm<Eigen::Infinity>());
+        std::printf("     kkt residual %.2e (rhs %.2e)\n", res2, rhsB.lpNorm<Eigen::Infinity>());
     directionFinish(dScale, dkappaTarget, false);
 }
 
@@ -105,18 +104,28 @@ void Solver::Impl::directionRhs(double dScale, const Vector& dsTarget, Vector& o
     out.segment(n + p, m) = -dScale * rz + t2;
 }
 
-void Solver::Impl::directionFinish(double dScale, double dkappaTarget, bool newSol1) {
-    if (newSol1)
+void Solver::Impl::directionFinish(double dScale, double dkappaTarget, bool affine) {
+    if (affine)
         q1 = cI.dot(sol1.head(n)) + bI.dot(sol1.segment(n, p)) + h.dot(sol1.segment(n + p, m));
     const double q2 = cI.dot(sol2.head(n)) + bI.dot(sol2.segment(n, p)) + h.dot(sol2.segment(n + p, m));
     const double dtauTarget = dScale * rtau;
     dtau = (dtauTarget + q2 - dkappaTarget / tau) / (kappa / tau - q1);
-    dx = sol2.head(n) + dtau * sol1.head(n);
-    dy = sol2.segment(n, p) + dtau * sol1.segment(n, p);
-    dz = sol2.segment(n + p, m) + dtau * sol1.segment(n + p, m);
+    // The finiteness the main loop checks comes with the passes that make the direction.
+    const double* s1 = sol1.data();
+    const double* s2 = sol2.data();
+    bool finite = axpyFinite(s2 + n + p, dtau, s1 + n + p, dz.data(), m);
+    if (!affine) {
+        finite &= axpyFinite(s2, dtau, s1, dx.data(), n);
+        finite &= axpyFinite(s2 + n, dtau, s1 + n, dy.data(), p);
+    }
     // Δs = −W(λ \ d_s) − W² Δz
     cones.applyW2(dz.data(), t3.data());
-    ds = -t2 - t3;
+    std::uint64_t bad = 0;
+    for (int i = 0; i < m; ++i) {
+        ds[i] = -t2[i] - t3[i];
+        bad |= nonFiniteBit(ds[i]);
+    }
+    directionFinite = finite && !anyNonFinite(bad);
     dkappa = -(dkappaTarget + kappa * dtau) / tau;
 }
 
