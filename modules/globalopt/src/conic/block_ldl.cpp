@@ -91,8 +91,8 @@ void BlockLdl::analyse(int n, const std::vector<int>& colStart, const std::vecto
             const int i = rowIndex[q];
             k12Pos_[q - k12First_] = i < n1_ ? stored[i] * s_ + (j - n1_) : -1;
         }
-    // Sized only: setCoupling() writes all of K₁₂, factor() all of W.
-    W_.resize(R, s_);
+    // Sized only: setCoupling() writes all of K₁₂ (and sizes W or V, whichever the coupling uses),
+    // factor() all of W.
     K12_.resize(R, s_);
     dinvRows_.assign(R, 0.0);
     S_.setZero(s_, s_);
@@ -113,6 +113,8 @@ void BlockLdl::setCoupling(const std::vector<double>& Kx) {
     if (lowRank_) {
         V_.resize(M_.rows(), rank_);
         u_.assign(2 * static_cast<size_t>(rank_), 0.0);
+    } else {
+        W_.resize(K12_.rows(), s_);
     }
 }
 
