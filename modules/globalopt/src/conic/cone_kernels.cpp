@@ -245,9 +245,10 @@ bool scalingCone(int k, int o, const double* s0, const double* z0, double* w0, d
 
 #if GLOBALOPT_SOC_LANES
 /// socStep on a lane vector of cones, each lane's α its own: the operations of the scalar socStep
-/// and socStepRoot, their branches as selects.
+/// and socStepRoot, their branches as selects. Inlined: as a call its vectors went through the
+/// stack (socStepRun 15 % slower).
 template <int D, class V>
-V socStepLanes(const V* u, const V* du, V uDet, V alphaIn) {
+[[gnu::always_inline]] inline V socStepLanes(const V* u, const V* du, V uDet, V alphaIn) {
     const V zero = splat<V>(0.0);
     const V alpha = select(cmp<_CMP_LT_OQ>(du[0], zero), lmin(alphaIn, -u[0] / du[0]), alphaIn);
     const V b = 2.0 * (u[0] * du[0] - dotTail<D>(u, du));
