@@ -18,10 +18,10 @@
 #endif
 
 // This file compiles with -ffp-contract=off (CMakeLists.txt): every fused multiply-add here is
-// an explicit fma, placed where GCC (-march=native) fuses in cones.cpp's loops over a runtime
-// size. Those vectorise their reductions (a packet of unfused products, summed in order) and fuse
-// only the scalar remainders; unrolled for a known size, the compiler would fuse other products
-// and change the bits.
+// explicit (std::fma, or fmadd for doubles and lane vectors alike), placed where GCC
+// (-march=native) fuses in cones.cpp's loops over a runtime size. Those vectorise their
+// reductions (a packet of unfused products, summed in order) and fuse only the scalar remainders;
+// unrolled for a known size, the compiler would fuse other products and change the bits.
 //
 // With AVX2 and FMA, the kernels with divisions and square roots take 4 cones at a time, or 8
 // with AVX-512, one per lane: their rows gathered into vectors, each lane doing exactly the scalar

@@ -1,6 +1,8 @@
 // The second-order-cone operations of ConeSet (cones.hpp) for a list of cones of one size D = 3
 // or 4 (every cone of, e.g., triangulation and resection problems), with the loops over the size
-// written out. They give the bits of cones.cpp's loops over a runtime size, see cone_kernels.cpp.
+// written out, and those with divisions and square roots several cones at a time in SIMD lanes
+// where there are AVX2 and FMA. They give the bits of cones.cpp's loops over a runtime size, see
+// cone_kernels.cpp.
 // Per cone k: rows start[k] … start[k] + D − 1 of the vectors (w̄ at those of w), η at eta[k],
 // det s and det z at sDet[k], zDet[k].
 #pragma once
