@@ -82,22 +82,15 @@ void SparseLdl::analyse(int n, const int* colStart, const int* rowIndex) {
     // (found through the etree) and writes L(k, cidx) at a position that only depends on the
     // pattern. Recorded once here, factor() just replays it — no etree walks, no markers.
     // One step per nonzero of L.
-    // The same pass finds each column's diagonal entry (diagPos_).
     schedStart_.assign(n + 1, 0);
-    schedCol_.resize(Lp_[n]);
-    schedPos_.resize(Lp_[n]);
-    diagPos_.assign(n, -1);
+    sched_.resize(Lp_[n]);
     int step = 0;
     for (int i = 0; i < n; ++i) next[i] = Lp_[i];
     for (int k = 0; k < n; ++k) {
         int nnzY = 0;
         for (int p = Kp_[k]; p < Kp_[k + 1]; ++p) {
             const int bidx = Ki_[p];
-            if (bidx == k) {
-                diagPos_[k] = p;
-                continue;
-            }
-            if (inRow[bidx]) continue;
+            if (bidx == k || inRow[bidx]) continue;
             int nnzE = 0;
             int nextIdx = bidx;
             while (nextIdx != -1 && nextIdx < k && !inRow[nextIdx]) {
@@ -111,8 +104,7 @@ void SparseLdl::analyse(int n, const int* colStart, const int* rowIndex) {
             const int cidx = yIdx[i];
             const int pos = next[cidx]++;
             Li_[pos] = k;
-            schedCol_[step] = cidx;
-            schedPos_[step++] = pos;
+            sched_[step++] = {cidx, Lp_[cidx], pos};
             inRow[cidx] = 0;
         }
         schedStart_[k + 1] = step;
@@ -120,21 +112,34 @@ void SparseLdl::analyse(int n, const int* colStart, const int* rowIndex) {
 }
 
 int SparseLdl::factor(const double* Kx, const int* sign, double eps, double delta) {
+    // Loop overhead and load latency dominate (columns of L hold a few entries): the arrays are
+    // read through local pointers (through the members, the compiler reloads them after stores),
+    // and a step reads its column, range and target from one record (no dependent load of Lp_).
     const int n = n_;
     int replaced = 0;
     double* y = yVals_.data();
+    const int* Kp = Kp_.data();
+    const int* Ki = Ki_.data();
+    const int* Li = Li_.data();
+    const Step* sched = sched_.data();
+    const int* schedStart = schedStart_.data();
+    double* Lx = Lx_.data();
+    double* Dinv = Dinv_.data();
     // Row by row: row k of L solves L(0:k,0:k) D y = K(0:k, k), replaying the recorded schedule.
     for (int k = 0; k < n; ++k) {
-        double dk = diagPos_[k] >= 0 ? Kx[diagPos_[k]] : 0.0;
-        for (int p = Kp_[k]; p < Kp_[k + 1]; ++p)
-            if (Ki_[p] != k) y[Ki_[p]] = Kx[p];
-        for (int q = schedStart_[k]; q < schedStart_[k + 1]; ++q) {
-            const int cidx = schedCol_[q];
-            const int pos = schedPos_[q];
+        // The whole column, diagonal included, goes through y: y[k] is zero before (no earlier
+        // row leaves an entry nonzero, nor reads row k's) and is the diagonal after, or zero
+        // when the pattern has none — as y is, at every row, zero again right after.
+        for (int p = Kp[k]; p < Kp[k + 1]; ++p) y[Ki[p]] = Kx[p];
+        double dk = y[k];
+        y[k] = 0;
+        for (const Step* s = sched + schedStart[k], *e = sched + schedStart[k + 1]; s != e; ++s) {
+            const int cidx = s->col;
+            const int pos = s->pos;
             const double yVal = y[cidx];
-            for (int j = Lp_[cidx]; j < pos; ++j) y[Li_[j]] -= Lx_[j] * yVal;
-            const double l = yVal * Dinv_[cidx];
-            Lx_[pos] = l;
+            for (int j = s->start; j < pos; ++j) y[Li[j]] -= Lx[j] * yVal;
+            const double l = yVal * Dinv[cidx];
+            Lx[pos] = l;
             dk -= yVal * l;
             y[cidx] = 0;
         }
@@ -142,7 +147,7 @@ int SparseLdl::factor(const double* Kx, const int* sign, double eps, double delt
             dk = sign[k] * delta;
             ++replaced;
         }
-        Dinv_[k] = 1 / dk;
+        Dinv[k] = 1 / dk;
     }
     return replaced;
 }
@@ -163,39 +168,56 @@ void SparseLdl::restoreFactor() {
     Dinv_.swap(savedDinv_);
 }
 
+// The solves read the factor through local pointers: through the members, the compiler reloads
+// them after the stores into x (it cannot tell that those leave the members alone).
+
 void SparseLdl::forwardSolve(double* x) const {
     // x[i] is final when column i is reached (only earlier columns write it): scaled by D⁻¹ then,
     // the column pushed with the unscaled value — the operations of L⁻¹ then D⁻¹, in one pass
-    for (int i = 0; i < n_; ++i) {
+    const int n = n_;
+    const int* Lp = Lp_.data();
+    const int* Li = Li_.data();
+    const double* Lx = Lx_.data();
+    const double* Dinv = Dinv_.data();
+    for (int i = 0; i < n; ++i) {
         const double xi = x[i];
-        x[i] = xi * Dinv_[i];
+        x[i] = xi * Dinv[i];
         if (xi == 0) continue;
-        for (int j = Lp_[i]; j < Lp_[i + 1]; ++j) x[Li_[j]] -= Lx_[j] * xi;
+        for (int j = Lp[i], e = Lp[i + 1]; j < e; ++j) x[Li[j]] -= Lx[j] * xi;
     }
 }
 
 void SparseLdl::backwardSolve(double* x) const {
+    const int* Lp = Lp_.data();
+    const int* Li = Li_.data();
+    const double* Lx = Lx_.data();
     for (int i = n_ - 1; i >= 0; --i) {
         double xi = x[i];
-        for (int j = Lp_[i]; j < Lp_[i + 1]; ++j) xi -= Lx_[j] * x[Li_[j]];
+        for (int j = Lp[i], e = Lp[i + 1]; j < e; ++j) xi -= Lx[j] * x[Li[j]];
         x[i] = xi;
     }
 }
 
 void SparseLdl::forwardSolve2(double* x, double* y) const {
-    for (int i = 0; i < n_; ++i) {  // as forwardSolve, on both
+    const int n = n_;
+    const int* Lp = Lp_.data();
+    const int* Li = Li_.data();
+    const double* Lx = Lx_.data();
+    const double* Dinv = Dinv_.data();
+    for (int i = 0; i < n; ++i) {  // as forwardSolve, on both
         const double xi = x[i], yi = y[i];
-        x[i] = xi * Dinv_[i];
-        y[i] = yi * Dinv_[i];
+        x[i] = xi * Dinv[i];
+        y[i] = yi * Dinv[i];
         if (xi == 0 && yi == 0) continue;
+        const int b = Lp[i], e = Lp[i + 1];
         if (xi == 0) {
-            for (int j = Lp_[i]; j < Lp_[i + 1]; ++j) y[Li_[j]] -= Lx_[j] * yi;
+            for (int j = b; j < e; ++j) y[Li[j]] -= Lx[j] * yi;
         } else if (yi == 0) {
-            for (int j = Lp_[i]; j < Lp_[i + 1]; ++j) x[Li_[j]] -= Lx_[j] * xi;
+            for (int j = b; j < e; ++j) x[Li[j]] -= Lx[j] * xi;
         } else {
-            for (int j = Lp_[i]; j < Lp_[i + 1]; ++j) {
-                const int r = Li_[j];
-                const double l = Lx_[j];
+            for (int j = b; j < e; ++j) {
+                const int r = Li[j];
+                const double l = Lx[j];
                 x[r] -= l * xi;
                 y[r] -= l * yi;
             }
@@ -204,11 +226,14 @@ void SparseLdl::forwardSolve2(double* x, double* y) const {
 }
 
 void SparseLdl::backwardSolve2(double* x, double* y) const {
+    const int* Lp = Lp_.data();
+    const int* Li = Li_.data();
+    const double* Lx = Lx_.data();
     for (int i = n_ - 1; i >= 0; --i) {
         double xi = x[i], yi = y[i];
-        for (int j = Lp_[i]; j < Lp_[i + 1]; ++j) {
-            const int r = Li_[j];
-            const double l = Lx_[j];
+        for (int j = Lp[i], e = Lp[i + 1]; j < e; ++j) {
+            const int r = Li[j];
+            const double l = Lx[j];
             xi -= l * x[r];
             yi -= l * y[r];
         }

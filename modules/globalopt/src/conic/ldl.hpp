@@ -59,7 +59,13 @@ private:
     std::vector<int> etree_, Lp_, Li_;
     std::vector<double> Lx_, Dinv_;  // D itself is not kept: the solves only divide by it
     std::vector<double> savedLx_, savedDinv_;  // the factor set aside by saveFactor()
-    std::vector<int> schedStart_, schedCol_, schedPos_, diagPos_;  // the recorded elimination schedule
+    // One step of the recorded elimination schedule: L(k, col) goes to Lx_[pos], the entries
+    // Lx_[start, pos) of column col (rows < k) updating y before.
+    struct Step {
+        int col, start, pos;
+    };
+    std::vector<int> schedStart_;  // row k replays steps [schedStart_[k], schedStart_[k + 1])
+    std::vector<Step> sched_;
     std::vector<double> yVals_;                                    // workspace of factor()
 };
 
