@@ -170,68 +170,115 @@ void SparseLdl::restoreFactor() {
 
 // The solves read the factor through local pointers: through the members, the compiler reloads
 // them after the stores into x (it cannot tell that those leave the members alone).
+// They are latency-bound along the etree. The parent of column i is often i + 1 (about half the
+// nonempty columns on the CBF sets), and then the first entry of column i (analyse() fills each
+// column in increasing row order): that entry's operand is carried in a register from one column
+// to the next rather than stored and loaded again (a store-to-load forwarding on the critical
+// path). The operations, and their order, are those of the plain loops.
 
 void SparseLdl::forwardSolve(double* x) const {
     // x[i] is final when column i is reached (only earlier columns write it): scaled by D⁻¹ then,
-    // the column pushed with the unscaled value — the operations of L⁻¹ then D⁻¹, in one pass
+    // the column pushed with the unscaled value — the operations of L⁻¹ then D⁻¹, in one pass.
+    // x[i + 1] is then final but for column i's update; column n − 1 is empty.
     const int n = n_;
+    if (n == 0) return;
     const int* Lp = Lp_.data();
     const int* Li = Li_.data();
     const double* Lx = Lx_.data();
     const double* Dinv = Dinv_.data();
-    for (int i = 0; i < n; ++i) {
-        const double xi = x[i];
+    double xi = x[0];
+    for (int i = 0; i + 1 < n; ++i) {
         x[i] = xi * Dinv[i];
-        if (xi == 0) continue;
-        for (int j = Lp[i], e = Lp[i + 1]; j < e; ++j) x[Li[j]] -= Lx[j] * xi;
+        double next = x[i + 1];
+        int j = Lp[i];
+        const int e = Lp[i + 1];
+        if (xi != 0 && j < e) {
+            if (Li[j] == i + 1) next -= Lx[j++] * xi;
+            for (; j < e; ++j) x[Li[j]] -= Lx[j] * xi;
+        }
+        xi = next;
     }
+    x[n - 1] = xi * Dinv[n - 1];
 }
 
 void SparseLdl::backwardSolve(double* x) const {
+    const int n = n_;
+    if (n == 0) return;
     const int* Lp = Lp_.data();
     const int* Li = Li_.data();
     const double* Lx = Lx_.data();
-    for (int i = n_ - 1; i >= 0; --i) {
+    double prev = x[n - 1];  // x[i + 1], final
+    for (int i = n - 2; i >= 0; --i) {
         double xi = x[i];
-        for (int j = Lp[i], e = Lp[i + 1]; j < e; ++j) xi -= Lx[j] * x[Li[j]];
+        int j = Lp[i];
+        const int e = Lp[i + 1];
+        if (j < e && Li[j] == i + 1) xi -= Lx[j++] * prev;
+        for (; j < e; ++j) xi -= Lx[j] * x[Li[j]];
         x[i] = xi;
+        prev = xi;
     }
 }
 
 void SparseLdl::forwardSolve2(double* x, double* y) const {
-    const int n = n_;
+    const int n = n_;  // as forwardSolve, on both
+    if (n == 0) return;
     const int* Lp = Lp_.data();
     const int* Li = Li_.data();
     const double* Lx = Lx_.data();
     const double* Dinv = Dinv_.data();
-    for (int i = 0; i < n; ++i) {  // as forwardSolve, on both
-        const double xi = x[i], yi = y[i];
+    double xi = x[0], yi = y[0];
+    for (int i = 0; i + 1 < n; ++i) {
         x[i] = xi * Dinv[i];
         y[i] = yi * Dinv[i];
-        if (xi == 0 && yi == 0) continue;
-        const int b = Lp[i], e = Lp[i + 1];
-        if (xi == 0) {
-            for (int j = b; j < e; ++j) y[Li[j]] -= Lx[j] * yi;
-        } else if (yi == 0) {
-            for (int j = b; j < e; ++j) x[Li[j]] -= Lx[j] * xi;
-        } else {
-            for (int j = b; j < e; ++j) {
-                const int r = Li[j];
-                const double l = Lx[j];
-                x[r] -= l * xi;
-                y[r] -= l * yi;
+        double xNext = x[i + 1], yNext = y[i + 1];
+        int j = Lp[i];
+        const int e = Lp[i + 1];
+        if (j < e && !(xi == 0 && yi == 0)) {
+            const bool toNext = Li[j] == i + 1;
+            if (xi == 0) {
+                if (toNext) yNext -= Lx[j++] * yi;
+                for (; j < e; ++j) y[Li[j]] -= Lx[j] * yi;
+            } else if (yi == 0) {
+                if (toNext) xNext -= Lx[j++] * xi;
+                for (; j < e; ++j) x[Li[j]] -= Lx[j] * xi;
+            } else {
+                if (toNext) {
+                    const double l = Lx[j++];
+                    xNext -= l * xi;
+                    yNext -= l * yi;
+                }
+                for (; j < e; ++j) {
+                    const int r = Li[j];
+                    const double l = Lx[j];
+                    x[r] -= l * xi;
+                    y[r] -= l * yi;
+                }
             }
         }
+        xi = xNext;
+        yi = yNext;
     }
+    x[n - 1] = xi * Dinv[n - 1];
+    y[n - 1] = yi * Dinv[n - 1];
 }
 
 void SparseLdl::backwardSolve2(double* x, double* y) const {
+    const int n = n_;  // as backwardSolve, on both
+    if (n == 0) return;
     const int* Lp = Lp_.data();
     const int* Li = Li_.data();
     const double* Lx = Lx_.data();
-    for (int i = n_ - 1; i >= 0; --i) {
+    double xPrev = x[n - 1], yPrev = y[n - 1];
+    for (int i = n - 2; i >= 0; --i) {
         double xi = x[i], yi = y[i];
-        for (int j = Lp[i], e = Lp[i + 1]; j < e; ++j) {
+        int j = Lp[i];
+        const int e = Lp[i + 1];
+        if (j < e && Li[j] == i + 1) {
+            const double l = Lx[j++];
+            xi -= l * xPrev;
+            yi -= l * yPrev;
+        }
+        for (; j < e; ++j) {
             const int r = Li[j];
             const double l = Lx[j];
             xi -= l * x[r];
@@ -239,6 +286,8 @@ void SparseLdl::backwardSolve2(double* x, double* y) const {
         }
         x[i] = xi;
         y[i] = yi;
+        xPrev = xi;
+        yPrev = yi;
     }
 }
 
