@@ -284,18 +284,30 @@ void KktSystem::restoreFactorIdentity() {
 template <int C>
 void KktSystem::multiplyTrueN(const double* const* v, double* const* out) const {
     const double delta = factoredDelta_;
+    const int* Kp = Kp_.data();
     const int* Ki = Ki_.data();
     const double* Kx = Kx_.data();
-    for (int j = 0; j < dim_; ++j) {
+    const int* sign = sign_.data();
+    const int dim = dim_;
+    for (int j = 0; j < dim; ++j) {
         double vj[C], acc0[C], acc1[C];
         for (int c = 0; c < C; ++c) {
             vj[c] = v[c][j];
-            acc0[c] = -delta * sign_[j] * vj[c];
+            acc0[c] = -delta * sign[j] * vj[c];
             acc1[c] = 0;
-            out[c][j] = 0;
         }
-        int q = Kp_[j];
-        const int end = Kp_[j + 1];
+        int q = Kp[j];
+        const int end = Kp[j + 1];
+        if (end - q == 1) {
+            // The diagonal alone (every diagonal entry is stored), most columns of the arrow order:
+            // its scatter would be overwritten, so only the sum.
+            for (int c = 0; c < C; ++c) {
+                acc0[c] += Kx[q] * vj[c];
+                out[c][j] = acc0[c] + acc1[c];
+            }
+            continue;
+        }
+        for (int c = 0; c < C; ++c) out[c][j] = 0;
         for (; q + 1 < end; q += 2) {
             const int i0 = Ki[q], i1 = Ki[q + 1];
             const double k0 = Kx[q], k1 = Kx[q + 1];
