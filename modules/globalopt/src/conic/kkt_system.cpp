@@ -406,51 +406,23 @@ double KktSystem::solve2(const double* rhs, double* sol, const double* rhs2, dou
     return normA;
 }
 
-namespace {
-/// max(m, |x|) as std::max does it (a NaN x leaves m as it is).
-inline double maxAbs(double m, double x) { return std::max(m, std::abs(x)); }
-}  // namespace
-
 double KktSystem::refineTarget(const double* rhs, Accuracy accuracy) const {
-    // The targets of Accuracy (the header says why each). ‖rhs‖∞ by four partial maxima (one would be
-    // a chain of dependent comparisons as long as the system); the same maximum, as each skips NaNs.
-    double m0 = 0, m1 = 0, m2 = 0, m3 = 0;
-    int i = 0;
-    for (; i + 3 < dim_; i += 4) {
-        m0 = maxAbs(m0, rhs[i]);
-        m1 = maxAbs(m1, rhs[i + 1]);
-        m2 = maxAbs(m2, rhs[i + 2]);
-        m3 = maxAbs(m3, rhs[i + 3]);
-    }
-    for (; i < dim_; ++i) m0 = maxAbs(m0, rhs[i]);
-    const double rhsNorm = std::max(std::max(m0, m1), std::max(m2, m3));
+    // The targets of Accuracy (the header says why each). ‖rhs‖∞ skipping NaNs by Eigen's vectorised
+    // maximum (exact, so the order of its comparisons does not matter); max(0, ·) for a rhs of NaNs
+    // only, and Eigen's maximum needs an entry.
+    const Eigen::Map<const Eigen::ArrayXd> b(rhs, dim_);
+    const double rhsNorm = dim_ == 0 ? 0.0 : std::max(0.0, b.abs().maxCoeff<Eigen::PropagateNumbers>());
     return accuracy == Accuracy::Tight ? 1e-10 + 1e-11 * rhsNorm : 1e-9 + 1e-10 * rhsNorm;
 }
 
 double KktSystem::finishResidual(const double* b, double* r) const {
-    // r ← b − r (r held K v), and its ∞-norm (∞ if anything is not finite); partial maxima as in
-    // refineTarget.
-    double m0 = 0, m1 = 0, m2 = 0, m3 = 0;
-    bool nan = false;
-    int i = 0;
-    for (; i + 3 < dim_; i += 4) {
-        r[i] = b[i] - r[i];
-        r[i + 1] = b[i + 1] - r[i + 1];
-        r[i + 2] = b[i + 2] - r[i + 2];
-        r[i + 3] = b[i + 3] - r[i + 3];
-        m0 = maxAbs(m0, r[i]);
-        m1 = maxAbs(m1, r[i + 1]);
-        m2 = maxAbs(m2, r[i + 2]);
-        m3 = maxAbs(m3, r[i + 3]);
-        nan |= std::isnan(r[i]) | std::isnan(r[i + 1]) | std::isnan(r[i + 2]) | std::isnan(r[i + 3]);
-    }
-    for (; i < dim_; ++i) {
-        r[i] = b[i] - r[i];
-        m0 = maxAbs(m0, r[i]);
-        nan |= std::isnan(r[i]);
-    }
-    const double nrm = std::max(std::max(m0, m1), std::max(m2, m3));
-    return std::isfinite(nrm) && !nan ? nrm : std::numeric_limits<double>::infinity();
+    // r ← b − r (r held K v), and its ∞-norm (∞ if anything is not finite: this maximum propagates
+    // NaNs); vectorised as in refineTarget.
+    if (dim_ == 0) return 0;
+    Eigen::Map<Eigen::ArrayXd> res(r, dim_);
+    res = Eigen::Map<const Eigen::ArrayXd>(b, dim_) - res;
+    const double nrm = res.abs().maxCoeff<Eigen::PropagateNaN>();
+    return std::isfinite(nrm) ? nrm : std::numeric_limits<double>::infinity();
 }
 
 double KktSystem::correctionStep(const double* b, const std::vector<double>& work, const std::vector<double>& res,
