@@ -154,7 +154,6 @@ bool BlockLdl::findLowRank() {
     // inside a component, so inside a block. A block with fewer basis rows pads with zero rows.
     int rank = 0;
     std::vector<double> bases;
-    bases.reserve(static_cast<size_t>(numComp) * 4 * s);
     std::vector<int> blockRank;
     blockStart_.assign(1, 0);
     int rb = 0;  // basis rows of the open block
@@ -286,8 +285,8 @@ void BlockLdl::rowsAndSchur() {
 
 template <int S, int R>
 void BlockLdl::lowRankRowsAndSchur() {
-    // Per component: its rows of V = M − Σ_k L(r, k)·V(k, :) (the recurrence of rowsAndSchur, r wide),
-    // C = VᵀD₁⁻¹V over them (r×r), then S −= BᵀC B with the component's basis B (r×s).
+    // Per block: its rows of V = M − Σ_k L(r, k)·V(k, :) (the recurrence of rowsAndSchur, r wide),
+    // C = VᵀD₁⁻¹V over them (r×r), then S −= BᵀC B with the block's basis B (r×s).
     const int s = S > 0 ? S : s_;
     const int r = R > 0 ? R : rank_;
     const std::vector<double>& Dinv = sparse_.inverseDiagonal();
@@ -298,8 +297,8 @@ void BlockLdl::lowRankRowsAndSchur() {
     double Cm[(R > 0 ? R : kMax) * (R > 0 ? R : kMax)];
     double T[(R > 0 ? R : kMax) * (S > 0 ? S : 64)];
     CV_DbgAssert(r <= (R > 0 ? R : kMax));
-    const int numComp = static_cast<int>(blockStart_.size()) - 1;
-    for (int c = 0; c < numComp; ++c) {
+    const int numBlocks = static_cast<int>(blockStart_.size()) - 1;
+    for (int c = 0; c < numBlocks; ++c) {
         std::fill(Cm, Cm + r * r, 0.0);
         for (int q = blockStart_[c]; q < blockStart_[c + 1]; ++q) {
             double vq[R > 0 ? R : kMax];
@@ -363,8 +362,8 @@ void BlockLdl::lowRankSolveCoupling(double* const* v) const {
     double* u[C];
     for (int c = 0; c < C; ++c) u[c] = R > 0 ? uLocal[c] : u_.data() + c * r;
     const double* V = V_.data();
-    const int numComp = static_cast<int>(blockStart_.size()) - 1;
-    for (int g = 0; g < numComp; ++g) {
+    const int numBlocks = static_cast<int>(blockStart_.size()) - 1;
+    for (int g = 0; g < numBlocks; ++g) {
         for (int c = 0; c < C; ++c)
             for (int j = 0; j < r; ++j) u[c][j] = 0;
         for (int q = blockStart_[g]; q < blockStart_[g + 1]; ++q) {
@@ -380,7 +379,7 @@ void BlockLdl::lowRankSolveCoupling(double* const* v) const {
                 for (int c = 0; c < C; ++c) x2[c][i] = std::fma(-Bg[j * s + i], u[c][j], x2[c][i]);
     }
     solveSchur<S, C>(x2);
-    for (int g = 0; g < numComp; ++g) {
+    for (int g = 0; g < numBlocks; ++g) {
         const double* Bg = B_.data() + static_cast<size_t>(g) * r * s;
         for (int j = 0; j < r; ++j)
             for (int c = 0; c < C; ++c) {
@@ -441,12 +440,29 @@ void BlockLdl::solveCouplingAnySize(double* const* v) const {
             lowRankSolveCoupling<0, 0, C>(v);
         return;
     }
-    switch (s_) {  // fixed-size rows for the shapes that matter, as in factor()
+    switch (s_) {  // fixed-size rows for the shapes that matter, as in rowsAndSchurAnySize()
     case 3: solveCoupling<3, C>(v); break;
     case 8: solveCoupling<8, C>(v); break;
     case 11: solveCoupling<11, C>(v); break;
     case 15: solveCoupling<15, C>(v); break;
     default: solveCoupling<0, C>(v); break;
+    }
+}
+
+void BlockLdl::rowsAndSchurAnySize() {
+    if (lowRank_) {
+        if (s_ == 11 && rank_ == 3)
+            lowRankRowsAndSchur<11, 3>();
+        else
+            lowRankRowsAndSchur<0, 0>();
+        return;
+    }
+    switch (s_) {  // fixed-size rows for the shapes that matter (3: triangulation, 11: resection, 15: pose)
+    case 3: rowsAndSchur<3>(); break;
+    case 8: rowsAndSchur<8>(); break;
+    case 11: rowsAndSchur<11>(); break;
+    case 15: rowsAndSchur<15>(); break;
+    default: rowsAndSchur<0>(); break;
     }
 }
 
@@ -457,21 +473,8 @@ int BlockLdl::factor(const std::vector<double>& Kx, const std::vector<int>& sign
     // S = K₂₂ − Wᵀ D₁⁻¹ W (lower part; K₂₂ comes as its upper triangle), W ← L₁₁⁻¹ K₁₂ on the way
     S_.setZero();
     for (size_t q = 0; q < idx22_.size(); ++q) S_(col22_[q], row22_[q]) = Kx[idx22_[q]];
+    rowsAndSchurAnySize();
     const int s = s_;
-    if (lowRank_) {
-        if (s == 11 && rank_ == 3)
-            lowRankRowsAndSchur<11, 3>();
-        else
-            lowRankRowsAndSchur<0, 0>();
-    } else {
-    switch (s) {  // fixed-size rows for the shapes that matter (3: triangulation, 11: resection, 15: pose)
-    case 3: rowsAndSchur<3>(); break;
-    case 8: rowsAndSchur<8>(); break;
-    case 11: rowsAndSchur<11>(); break;
-    case 15: rowsAndSchur<15>(); break;
-    default: rowsAndSchur<0>(); break;
-    }
-    }
 
     // dense LDLᵀ of S in place: strictly lower part holds L₂₂, D₂⁻¹ separately. Row k of L·D first
     // (t_j = L(k, j)·d_j), so that no division is left in the loops.

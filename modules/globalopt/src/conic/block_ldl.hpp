@@ -62,6 +62,8 @@ private:
     /// S −= WᵀD₁⁻¹W four finished rows at a time, while they are still in cache.
     template <int S>
     void rowsAndSchur();
+    /// rowsAndSchur or its low-rank form, for the coupling and the size at hand.
+    void rowsAndSchurAnySize();
     /// out ← start − Σ_k L(r, k)·row k of `rows` (width N, 0: runtime `width`) over the stored rows k
     /// that stored row q pulls from: the recurrence of W = L₁₁⁻¹K₁₂ and of V = L₁₁⁻¹M.
     template <int N>
@@ -101,7 +103,7 @@ private:
     std::vector<double> savedDinvRows_;
     Eigen::MatrixXd savedS_;
     Eigen::VectorXd savedD2inv_;
-    mutable std::vector<double> t2_;  // x₂ of solveCoupling<0, C> for C ≤ 2 vectors (2·s)
+    mutable std::vector<double> t2_;  // x₂ of the runtime-size coupling solves, C ≤ 2 vectors (2·s)
     // Low-rank coupling (see the top): the components' ranges in rows_ (contiguous; empty if the
     // order does not keep them so), the blocks' (runs of components sharing one basis), the common
     // rank r (a block with fewer basis rows pads with zero rows), M (|rows_|×r), the bases (block b
