@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <type_traits>
+#include <utility>
 
 namespace cv {
 namespace globalopt {
@@ -69,6 +70,38 @@ void socW(const double* w, double eta, const double* v, double* out, int d) {
     for (int i = 1; i < d; ++i) out[i] = eta * (v[i] + f * w[i]);
 }
 
+/// out ← W⁻¹ v and W² v on one SOC block, as socW.
+void socWinv(const double* w, double eta, const double* v, double* out, int d) {
+    const double ieta = 1 / eta;
+    const double w1v1 = dot(w + 1, v + 1, d - 1);
+    const double f = -v[0] + w1v1 / (1 + w[0]);
+    out[0] = ieta * (w[0] * v[0] - w1v1);
+    for (int i = 1; i < d; ++i) out[i] = ieta * (v[i] + f * w[i]);
+}
+
+void socW2(const double* w, double eta, const double* v, double* out, int d) {
+    // W̄² = 2 w̄ w̄ᵀ − J
+    const double e2 = eta * eta;
+    const double wv = 2 * dot(w, v, d);
+    out[0] = e2 * (wv * w[0] - v[0]);
+    for (int i = 1; i < d; ++i) out[i] = e2 * (wv * w[i] + v[i]);
+}
+
+/// out ← u ∘ v and u \ v on one SOC block.
+void socProduct(const double* u, const double* v, double* out, int d) {
+    const double u0 = u[0], v0 = v[0];
+    out[0] = dot(u, v, d);
+    for (int i = 1; i < d; ++i) out[i] = u0 * v[i] + v0 * u[i];
+}
+
+void socInverseProduct(const double* u, const double* v, double* out, int d) {
+    const double rho = det(u, d);
+    const double u1v1 = dot(u + 1, v + 1, d - 1);
+    const double o0 = (u[0] * v[0] - u1v1) / rho;
+    out[0] = o0;
+    for (int i = 1; i < d; ++i) out[i] = (v[i] - o0 * u[i]) / u[0];
+}
+
 }  // namespace
 
 double lorentzDet(const double* a, int d) { return det(a, d); }
@@ -102,17 +135,30 @@ ConeSet::ConeSet(int nonneg, const std::vector<int>& socSizes) : nonneg_(nonneg)
     lambda_.assign(rows_, 0.0);
 }
 
+namespace {
+/// f(args…), and true if f returns nothing.
+template <class F, class... A>
+bool callOk(F& f, A&&... args) {
+    if constexpr (std::is_void_v<std::invoke_result_t<F&, A...>>) {
+        f(std::forward<A>(args)...);
+        return true;
+    } else {
+        return f(std::forward<A>(args)...);
+    }
+}
+}  // namespace
+
 template <class Fixed, class Generic>
 bool ConeSet::allGroups(Fixed&& fixed, Generic&& generic) const {
     for (const SocGroup& g : socGroups_) {
         const SocList list{socOrder_.data() + g.begin, g.end - g.begin, socStart_.data()};
         bool ok = true;
         if (g.size == 3) {
-            ok = fixed(std::integral_constant<int, 3>(), list);
+            ok = callOk(fixed, std::integral_constant<int, 3>(), list);
         } else if (g.size == 4) {
-            ok = fixed(std::integral_constant<int, 4>(), list);
+            ok = callOk(fixed, std::integral_constant<int, 4>(), list);
         } else {
-            for (int i = g.begin; ok && i < g.end; ++i) ok = generic(socOrder_[i]);
+            for (int i = g.begin; ok && i < g.end; ++i) ok = callOk(generic, socOrder_[i]);
         }
         if (!ok) return false;
     }
@@ -194,56 +240,30 @@ bool ConeSet::updateScaling(const double* s, const double* z) {
 void ConeSet::applyW(const double* v, double* out) const {
     for (int i = 0; i < nonneg_; ++i) out[i] = w_[i] * v[i];
     allGroups(
-        [&](auto D, const SocList& c) {
-            socWRun<decltype(D)::value>(c, w_.data(), eta_.data(), v, out);
-            return true;
-        },
+        [&](auto D, const SocList& c) { socWRun<decltype(D)::value>(c, w_.data(), eta_.data(), v, out); },
         [&](int k) {
             const int o = socStart_[k];
             socW(w_.data() + o, eta_[k], v + o, out + o, socSize_[k]);
-            return true;
         });
 }
 
 void ConeSet::applyWinv(const double* v, double* out) const {
     for (int i = 0; i < nonneg_; ++i) out[i] = v[i] / w_[i];
     allGroups(
-        [&](auto D, const SocList& c) {
-            socWinvRun<decltype(D)::value>(c, w_.data(), eta_.data(), v, out);
-            return true;
-        },
+        [&](auto D, const SocList& c) { socWinvRun<decltype(D)::value>(c, w_.data(), eta_.data(), v, out); },
         [&](int k) {
-            const int o = socStart_[k], d = socSize_[k];
-            const double* w = w_.data() + o;
-            const double* vk = v + o;
-            double* ok = out + o;
-            const double ieta = 1 / eta_[k];
-            const double w1v1 = dot(w + 1, vk + 1, d - 1);
-            const double f = -vk[0] + w1v1 / (1 + w[0]);
-            ok[0] = ieta * (w[0] * vk[0] - w1v1);
-            for (int i = 1; i < d; ++i) ok[i] = ieta * (vk[i] + f * w[i]);
-            return true;
+            const int o = socStart_[k];
+            socWinv(w_.data() + o, eta_[k], v + o, out + o, socSize_[k]);
         });
 }
 
 void ConeSet::applyW2(const double* v, double* out) const {
     for (int i = 0; i < nonneg_; ++i) out[i] = w_[i] * w_[i] * v[i];
-    // W̄² = 2 w̄ w̄ᵀ − J
     allGroups(
-        [&](auto D, const SocList& c) {
-            socW2Run<decltype(D)::value>(c, w_.data(), eta_.data(), v, out);
-            return true;
-        },
+        [&](auto D, const SocList& c) { socW2Run<decltype(D)::value>(c, w_.data(), eta_.data(), v, out); },
         [&](int k) {
-            const int o = socStart_[k], d = socSize_[k];
-            const double* w = w_.data() + o;
-            const double* vk = v + o;
-            double* ok = out + o;
-            const double e2 = eta_[k] * eta_[k];
-            const double wv = 2 * dot(w, vk, d);
-            ok[0] = e2 * (wv * w[0] - vk[0]);
-            for (int i = 1; i < d; ++i) ok[i] = e2 * (wv * w[i] + vk[i]);
-            return true;
+            const int o = socStart_[k];
+            socW2(w_.data() + o, eta_[k], v + o, out + o, socSize_[k]);
         });
 }
 
@@ -252,53 +272,31 @@ void ConeSet::socKktBlocks(double delta, const int* pos, double* kx) const {
         [&](auto D, const SocList& c) {
             socKktBlockRun<decltype(D)::value>(c, D, w_.data(), eta_.data(), socEntry_.data(), delta,
                                                pos, kx);
-            return true;
         },
         [&](int k) {
             const SocList one{&k, 1, socStart_.data()};
             socKktBlockRun<0>(one, socSize_[k], w_.data(), eta_.data(), socEntry_.data(), delta, pos,
                               kx);
-            return true;
         });
 }
 
 void ConeSet::product(const double* u, const double* v, double* out) const {
     for (int i = 0; i < nonneg_; ++i) out[i] = u[i] * v[i];
     allGroups(
-        [&](auto D, const SocList& c) {
-            socProductRun<decltype(D)::value>(c, u, v, out);
-            return true;
-        },
+        [&](auto D, const SocList& c) { socProductRun<decltype(D)::value>(c, u, v, out); },
         [&](int k) {
-            const int o = socStart_[k], d = socSize_[k];
-            const double* uk = u + o;
-            const double* vk = v + o;
-            double* ok = out + o;
-            const double u0 = uk[0], v0 = vk[0];
-            ok[0] = dot(uk, vk, d);
-            for (int i = 1; i < d; ++i) ok[i] = u0 * vk[i] + v0 * uk[i];
-            return true;
+            const int o = socStart_[k];
+            socProduct(u + o, v + o, out + o, socSize_[k]);
         });
 }
 
 void ConeSet::inverseProduct(const double* u, const double* v, double* out) const {
     for (int i = 0; i < nonneg_; ++i) out[i] = v[i] / u[i];
     allGroups(
-        [&](auto D, const SocList& c) {
-            socInverseProductRun<decltype(D)::value>(c, u, v, out);
-            return true;
-        },
+        [&](auto D, const SocList& c) { socInverseProductRun<decltype(D)::value>(c, u, v, out); },
         [&](int k) {
-            const int o = socStart_[k], d = socSize_[k];
-            const double* uk = u + o;
-            const double* vk = v + o;
-            double* ok = out + o;
-            const double rho = lorentzDet(uk, d);
-            const double u1v1 = dot(uk + 1, vk + 1, d - 1);
-            const double o0 = (uk[0] * vk[0] - u1v1) / rho;
-            ok[0] = o0;
-            for (int i = 1; i < d; ++i) ok[i] = (vk[i] - o0 * uk[i]) / uk[0];
-            return true;
+            const int o = socStart_[k];
+            socInverseProduct(u + o, v + o, out + o, socSize_[k]);
         });
 }
 
@@ -309,13 +307,11 @@ double ConeSet::stepLength(const double* s, const double* ds, const double* z, c
         [&](auto D, const SocList& c) {
             alpha = socStepRun<decltype(D)::value>(c, s, ds, z, dz, sDet_.data(), zDet_.data(),
                                                    alpha);
-            return true;
         },
         [&](int k) {
             const int o = socStart_[k];
             alpha = std::min(alpha, socStep(s + o, ds + o, sDet_[k], socSize_[k], alpha));
             alpha = std::min(alpha, socStep(z + o, dz + o, zDet_[k], socSize_[k], alpha));
-            return true;
         });
     return std::max(0.0, alpha);
 }

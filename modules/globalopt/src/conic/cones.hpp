@@ -69,7 +69,7 @@ private:
     };
     /// fixed(D, list) for each group of size D = 3 or 4 (D a std::integral_constant), generic(k)
     /// for each cone k of the other groups; stops at the first false either returns and is then
-    /// false.
+    /// false (a callable returning nothing counts as true).
     template <class Fixed, class Generic>
     bool allGroups(Fixed&& fixed, Generic&& generic) const;
 
