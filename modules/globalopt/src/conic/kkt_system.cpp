@@ -66,8 +66,9 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
         }
     };
 
-    // Minimum-degree order of the full symmetric pattern (Eigen's AMD; P.indices()[new] = old),
-    // or the arrow order if its factor is smaller.
+    // The order: the local arrow order where the pattern plainly is an arrow; else minimum degree
+    // on the full symmetric pattern (Eigen's AMD; P.indices()[new] = old), or the arrow order
+    // built from it if its factor is no larger.
     // The symmetric pattern (both triangles) by counting: every KKT position is one entry.
     Graph pat;
     pat.start.assign(dim_ + 1, 0);
@@ -99,6 +100,15 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
         });
     int trailing = 0;
     std::vector<char> shared;
+    // The size of an arrow order's dense trailing block (from the first shared node on), or −1 when
+    // it is too large for BlockLdl (so W stays small).
+    auto arrowTrailing = [&](const std::vector<int>& order) {
+        int first = dim_;
+        for (int v = 0; v < dim_; ++v)
+            if (shared[v]) first = std::min(first, order[v]);
+        const int s = dim_ - first;
+        return s <= 64 && double(dim_ - s) * s <= 4e6 ? s : -1;
+    };
     // The arrow structure with small terms: ordered term by term, no global minimum degree.
     std::vector<int> local = localArrowOrder(pat, n_, p_, shared);
     if (local.empty() && cones.numSoc() >= 3) {
@@ -113,11 +123,8 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     bool haveOrder = false;
     if (!local.empty()) {
         if (!isStableOrder(pat, n_, p_, local)) local = stableOrder(pat, n_, p_, local);  // built stable
-        int first = dim_;
-        for (int v = 0; v < dim_; ++v)
-            if (shared[v]) first = std::min(first, local[v]);
-        const int s = dim_ - first;
-        if (s <= 64 && double(dim_ - s) * s <= 4e6) {
+        const int s = arrowTrailing(local);
+        if (s >= 0) {
             perm_ = std::move(local);
             trailing = s;
             haveOrder = true;
@@ -143,15 +150,12 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
         std::vector<int> arrow = arrowOrder(pat, n_, amdOrder, shared);
         if (!arrow.empty()) {
             arrow = stableOrder(pat, n_, p_, arrow);
-            int first = dim_;
-            for (int v = 0; v < dim_; ++v)
-                if (shared[v]) first = std::min(first, arrow[v]);
             // The arrow order factors its trailing block densely (BlockLdl), which pays whenever the
-            // sparse part is no dearer than the minimum-degree factor; bounded so W stays small. The
-            // costs come from the symmetric pattern and the order: only the chosen order's permuted
-            // pattern is built (below).
-            const int s = dim_ - first;
-            if (s <= 64 && double(dim_ - s) * s <= 4e6 &&
+            // sparse part is no dearer than the minimum-degree factor. The costs come from the
+            // symmetric pattern and the order: only the chosen order's permuted pattern is built
+            // (below).
+            const int s = arrowTrailing(arrow);
+            if (s >= 0 &&
                 SparseLdl::factorCost(dim_, pat.start, pat.index, arrow) <=
                     SparseLdl::factorCost(dim_, pat.start, pat.index, amdOrder)) {
                 perm_ = std::move(arrow);
