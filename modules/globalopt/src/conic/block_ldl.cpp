@@ -174,7 +174,8 @@ bool BlockLdl::findLowRank() {
                 double kmax = 0;
                 for (int i = 0; i < s; ++i) kmax = std::max(kmax, std::abs(k[i]));
                 double f = 0;
-                const int j = kmax == 0 ? -2 : place(k, kmax, basis.data(), rt, limit, f);  // −2: an ancestor's row
+                // −2: an ancestor's row (no entries of its own)
+                const int j = kmax == 0 ? -2 : place(k, kmax, basis.data(), rt, limit, f);
                 if (j == -1) fits = false;
                 else if (j >= 0) cq[j] = f;
             }
@@ -200,8 +201,8 @@ bool BlockLdl::findLowRank() {
     // recurrence of the rows).
     const double pulls = pullStart_[R], rows = R, blocks = numBlocks, r = rank;
     const double full = s * (rows + pulls) + rows * s * (s + 1) / 2 + 4 * 2 * rows * s;
-    const double low = r * (rows + pulls) + rows * r * (r + 1) / 2 + blocks * (r * r * s + r * s * (s + 1) / 2) +
-                       4 * 2 * (rows * r + blocks * r * s);
+    const double low = r * (rows + pulls) + rows * r * (r + 1) / 2 +
+                       blocks * (r * r * s + r * s * (s + 1) / 2) + 4 * 2 * (rows * r + blocks * r * s);
     if (!(low < 0.8 * full)) return false;
     rank_ = rank;
     M_.resize(R, rank);
@@ -210,20 +211,22 @@ bool BlockLdl::findLowRank() {
     B_.setZero(static_cast<Eigen::Index>(numBlocks) * rank, s);
     const double* from = bases.data();
     for (int b = 0; b < numBlocks; ++b) {
-        std::copy(from, from + static_cast<size_t>(blockRank[b]) * s, B_.data() + static_cast<size_t>(b) * rank * s);
+        std::copy(from, from + static_cast<size_t>(blockRank[b]) * s,
+                  B_.data() + static_cast<size_t>(b) * rank * s);
         from += static_cast<size_t>(blockRank[b]) * s;
     }
     return true;
 }
 
 int BlockLdl::nonzerosL() const {
-    const int coupling = lowRank_ ? static_cast<int>(V_.size() + B_.size()) : static_cast<int>(rows_.size()) * s_;
+    const int coupling =
+        lowRank_ ? static_cast<int>(V_.size() + B_.size()) : static_cast<int>(rows_.size()) * s_;
     return sparse_.nonzerosL() + coupling + s_ * (s_ - 1) / 2;
 }
 
 template <int N>
-[[gnu::always_inline]] inline void BlockLdl::recurrenceRow(int q, const double* start, const double* rows, int width,
-                                                           double* out) const {
+[[gnu::always_inline]] inline void BlockLdl::recurrenceRow(int q, const double* start, const double* rows,
+                                                           int width, double* out) const {
     // out is a local array (in registers for a fixed N): a row read back right after its stores
     // would wait on their forwarding
     const int w = N > 0 ? N : width;
@@ -330,6 +333,21 @@ void BlockLdl::lowRankRowsAndSchur() {
     }
 }
 
+template <int S, int C, class Body>
+[[gnu::always_inline]] inline void BlockLdl::withShared(double* const* v, Body&& body) const {
+    // x₂ of each of the C vectors is worked on in a local copy (t2_ for a runtime size): through v
+    // it would alias x₁, and the compiler would reload and store it for every row of the coupling.
+    const int s = S > 0 ? S : s_;
+    double local[C][S > 0 ? S : 1];
+    double* x2[C];
+    for (int c = 0; c < C; ++c) {
+        x2[c] = S > 0 ? local[c] : t2_.data() + c * s;
+        std::copy(v[c] + n1_, v[c] + n1_ + s, x2[c]);
+    }
+    body(static_cast<double* const*>(x2));
+    for (int c = 0; c < C; ++c) std::copy(x2[c], x2[c] + s, v[c] + n1_);
+}
+
 template <int S, int C>
 void BlockLdl::solveSchur(double* const* x2) const {
     // x₂ ← L₂₂⁻ᵀD₂⁻¹L₂₂⁻¹x₂ for each of the C vectors, with explicit fma (one vector and two get the
@@ -352,83 +370,72 @@ void BlockLdl::lowRankSolveCoupling(double* const* v) const {
     // vectorises (solve2's promise).
     const int s = S > 0 ? S : s_;
     const int r = R > 0 ? R : rank_;
-    double local[C][S > 0 ? S : 1];
-    double* x2[C];
-    for (int c = 0; c < C; ++c) {
-        x2[c] = S > 0 ? local[c] : t2_.data() + c * s;
-        std::copy(v[c] + n1_, v[c] + n1_ + s, x2[c]);
-    }
     double uLocal[C][R > 0 ? R : 1];
     double* u[C];
     for (int c = 0; c < C; ++c) u[c] = R > 0 ? uLocal[c] : u_.data() + c * r;
     const double* V = V_.data();
     const int numBlocks = static_cast<int>(blockStart_.size()) - 1;
-    for (int g = 0; g < numBlocks; ++g) {
-        for (int c = 0; c < C; ++c)
-            for (int j = 0; j < r; ++j) u[c][j] = 0;
-        for (int q = blockStart_[g]; q < blockStart_[g + 1]; ++q) {
-            const double* vq = V + static_cast<size_t>(q) * r;
-            for (int c = 0; c < C; ++c) {
-                const double xq = v[c][rows_[q]];
-                for (int j = 0; j < r; ++j) u[c][j] = std::fma(vq[j], xq, u[c][j]);
+    withShared<S, C>(v, [&](double* const* x2) {
+        for (int g = 0; g < numBlocks; ++g) {
+            for (int c = 0; c < C; ++c)
+                for (int j = 0; j < r; ++j) u[c][j] = 0;
+            for (int q = blockStart_[g]; q < blockStart_[g + 1]; ++q) {
+                const double* vq = V + static_cast<size_t>(q) * r;
+                for (int c = 0; c < C; ++c) {
+                    const double xq = v[c][rows_[q]];
+                    for (int j = 0; j < r; ++j) u[c][j] = std::fma(vq[j], xq, u[c][j]);
+                }
+            }
+            const double* Bg = B_.data() + static_cast<size_t>(g) * r * s;
+            for (int j = 0; j < r; ++j)
+                for (int i = 0; i < s; ++i)
+                    for (int c = 0; c < C; ++c) x2[c][i] = std::fma(-Bg[j * s + i], u[c][j], x2[c][i]);
+        }
+        solveSchur<S, C>(x2);
+        for (int g = 0; g < numBlocks; ++g) {
+            const double* Bg = B_.data() + static_cast<size_t>(g) * r * s;
+            for (int j = 0; j < r; ++j)
+                for (int c = 0; c < C; ++c) {
+                    double t = 0;
+                    for (int i = 0; i < s; ++i) t = std::fma(Bg[j * s + i], x2[c][i], t);
+                    u[c][j] = t;
+                }
+            for (int q = blockStart_[g]; q < blockStart_[g + 1]; ++q) {
+                const double* vq = V + static_cast<size_t>(q) * r;
+                for (int c = 0; c < C; ++c) {
+                    double t = 0;
+                    for (int j = 0; j < r; ++j) t = std::fma(vq[j], u[c][j], t);
+                    v[c][rows_[q]] = std::fma(-dinvRows_[q], t, v[c][rows_[q]]);
+                }
             }
         }
-        const double* Bg = B_.data() + static_cast<size_t>(g) * r * s;
-        for (int j = 0; j < r; ++j)
-            for (int i = 0; i < s; ++i)
-                for (int c = 0; c < C; ++c) x2[c][i] = std::fma(-Bg[j * s + i], u[c][j], x2[c][i]);
-    }
-    solveSchur<S, C>(x2);
-    for (int g = 0; g < numBlocks; ++g) {
-        const double* Bg = B_.data() + static_cast<size_t>(g) * r * s;
-        for (int j = 0; j < r; ++j)
-            for (int c = 0; c < C; ++c) {
-                double t = 0;
-                for (int i = 0; i < s; ++i) t = std::fma(Bg[j * s + i], x2[c][i], t);
-                u[c][j] = t;
-            }
-        for (int q = blockStart_[g]; q < blockStart_[g + 1]; ++q) {
-            const double* vq = V + static_cast<size_t>(q) * r;
-            for (int c = 0; c < C; ++c) {
-                double t = 0;
-                for (int j = 0; j < r; ++j) t = std::fma(vq[j], u[c][j], t);
-                v[c][rows_[q]] = std::fma(-dinvRows_[q], t, v[c][rows_[q]]);
-            }
-        }
-    }
-    for (int c = 0; c < C; ++c) std::copy(x2[c], x2[c] + s, v[c] + n1_);
+    });
 }
 
 template <int S, int C>
 void BlockLdl::solveCoupling(double* const* v) const {
     // Each of the C vectors x (exactly the operations of one): x = (D₁⁻¹L₁₁⁻¹b₁, b₂) on entry;
     // x₂ ← L₂₂⁻ᵀD₂⁻¹L₂₂⁻¹(x₂ − Wᵀx₁), then x₁ −= D₁⁻¹W x₂ (the caller's backward solve finishes x₁),
-    // one pass over W each way for all of them. x₂ is worked on in a local copy: through x it would
-    // alias x₁, and the compiler would reload and store it for every row of W.
+    // one pass over W each way for all of them (x₂ in withShared's local copy).
     const int s = S > 0 ? S : s_;
-    double local[C][S > 0 ? S : 1];
-    double* x2[C];
-    for (int c = 0; c < C; ++c) {
-        x2[c] = S > 0 ? local[c] : t2_.data() + c * s;
-        std::copy(v[c] + n1_, v[c] + n1_ + s, x2[c]);
-    }
     const double* W = W_.data();
-    for (size_t k = 0; k < rows_.size(); ++k) {
-        const double* wk = W + k * s;
-        double xk[C];
-        for (int c = 0; c < C; ++c) xk[c] = v[c][rows_[k]];
-        for (int i = 0; i < s; ++i)
-            for (int c = 0; c < C; ++c) x2[c][i] -= wk[i] * xk[c];
-    }
-    solveSchur<S, C>(x2);
-    for (size_t k = 0; k < rows_.size(); ++k) {
-        const double* wk = W + k * s;
-        double t[C] = {};
-        for (int i = 0; i < s; ++i)
-            for (int c = 0; c < C; ++c) t[c] += wk[i] * x2[c][i];
-        for (int c = 0; c < C; ++c) v[c][rows_[k]] -= dinvRows_[k] * t[c];
-    }
-    for (int c = 0; c < C; ++c) std::copy(x2[c], x2[c] + s, v[c] + n1_);
+    withShared<S, C>(v, [&](double* const* x2) {
+        for (size_t k = 0; k < rows_.size(); ++k) {
+            const double* wk = W + k * s;
+            double xk[C];
+            for (int c = 0; c < C; ++c) xk[c] = v[c][rows_[k]];
+            for (int i = 0; i < s; ++i)
+                for (int c = 0; c < C; ++c) x2[c][i] -= wk[i] * xk[c];
+        }
+        solveSchur<S, C>(x2);
+        for (size_t k = 0; k < rows_.size(); ++k) {
+            const double* wk = W + k * s;
+            double t[C] = {};
+            for (int i = 0; i < s; ++i)
+                for (int c = 0; c < C; ++c) t[c] += wk[i] * x2[c][i];
+            for (int c = 0; c < C; ++c) v[c][rows_[k]] -= dinvRows_[k] * t[c];
+        }
+    });
 }
 
 template <int C>

@@ -73,6 +73,9 @@ private:
     void solveCoupling(double* const* v) const;
     template <int C>
     void solveCouplingAnySize(double* const* v) const;
+    /// The frame of both coupling solves: body(x₂) on a local copy of the C vectors' x₂, copied back.
+    template <int S, int C, class Body>
+    void withShared(double* const* v, Body&& body) const;
     /// The dense part of both coupling solves: x₂ ← S⁻¹x₂ with S's factor, on C vectors.
     template <int S, int C>
     void solveSchur(double* const* x2) const;
