@@ -98,13 +98,86 @@ std::vector<char> coneCouplingColumns(int n, const int* colStart, const int* row
     return shared;
 }
 
-std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
-                                 std::vector<char>& shared, const std::vector<char>* given) {
+namespace {
+
+/// Orders one component (`nodes`, ascending, at most 64 of them, no shared node among them) by a
+/// greedy minimum degree on its elimination graph (bit masks) under stableOrder's rules, the nodes
+/// adjacent to the shared block (or filled towards it) last: perm[v] = next++ in that order. local
+/// is scratch of the graph's size. False if the rules leave no node that may go, or if an equality
+/// row would wait for a shared variable.
+bool orderComponent(const Graph& pat, int n, int p, const std::vector<int>& nodes, const std::vector<char>& shared,
+                    std::vector<int>& local, std::vector<int>& perm, int& next) {
     using Mask = unsigned long long;
     constexpr int kMaxComp = 64;
+    const int* Pp = pat.start.data();
+    const int* Pi = pat.index.data();
+    auto type = [&](int v) { return v < n ? 1 : (v < n + p ? 2 : 0); };  // 0 cone row, 1 variable, 2 equality
+    Mask orig[kMaxComp], adj[kMaxComp];
+    int waiting[kMaxComp];
+    const int c = static_cast<int>(nodes.size());
+    for (int a = 0; a < c; ++a) local[nodes[a]] = a;
+    Mask boundary = 0, ready = 0;  // the nodes adjacent to the shared block, the nodes that may go
+    for (int a = 0; a < c; ++a) {
+        const int v = nodes[a];
+        Mask m = 0;
+        int count = 0;
+        const int tv = type(v);
+        for (int k = Pp[v]; k < Pp[v + 1]; ++k) {
+            const int w = Pi[k];
+            if (w == v) continue;
+            if (shared[w]) {
+                boundary |= Mask(1) << a;
+            } else {
+                m |= Mask(1) << local[w];
+            }
+            if (tv != 0 && type(w) == (tv == 1 ? 0 : 1)) {
+                if (tv == 2 && shared[w]) return false;  // would wait for the shared block
+                ++count;
+            }
+        }
+        orig[a] = adj[a] = m;
+        waiting[a] = tv == 1 ? std::min(count, 1) : (tv == 2 ? count : 0);
+        if (waiting[a] == 0) ready |= Mask(1) << a;
+    }
+    Mask remaining = c == 64 ? ~Mask(0) : (Mask(1) << c) - 1;
+    for (int step = 0; step < c; ++step) {
+        // the node that may go with the fewest remaining neighbours, off the boundary if any
+        // is, the first on ties
+        const Mask candidates = remaining & ready;
+        if (!candidates) return false;  // stuck: leave it to the general order
+        const Mask pool = candidates & ~boundary ? candidates & ~boundary : candidates;
+        int best = -1, bestDegree = 0;
+        for (Mask r = pool; r; r &= r - 1) {
+            const int a = __builtin_ctzll(r);
+            const int degree = __builtin_popcountll(adj[a] & remaining);
+            if (best < 0 || degree < bestDegree) best = a, bestDegree = degree;
+        }
+        const Mask nb = adj[best] & remaining & ~(Mask(1) << best);
+        for (Mask r = nb; r; r &= r - 1) {
+            const int u = __builtin_ctzll(r);
+            adj[u] |= nb & ~(Mask(1) << u);
+        }
+        if (boundary >> best & 1) boundary |= nb;
+        remaining &= ~(Mask(1) << best);
+        perm[nodes[best]] = next++;
+        const int tb = type(nodes[best]);
+        const int unlocks = tb == 0 ? 1 : (tb == 1 ? 2 : -1);
+        if (unlocks > 0)
+            for (Mask r = orig[best]; r; r &= r - 1) {
+                const int u = __builtin_ctzll(r);
+                if (type(nodes[u]) == unlocks && waiting[u] > 0 && --waiting[u] == 0) ready |= Mask(1) << u;
+            }
+    }
+    return true;
+}
+
+}  // namespace
+
+std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
+                                 std::vector<char>& shared, const std::vector<char>* given) {
+    constexpr int kMaxComp = 64;
     const int N = pat.size();
-    // Small systems keep the minimum-degree path: its analysis costs next to nothing there, and
-    // it gives them the factor (and so the rounding) they always had.
+    // Small systems are one component for smallOrder.
     if (N < 64) return {};
     const int* Pp = pat.start.data();
     const int* Pi = pat.index.data();
@@ -115,14 +188,11 @@ std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
     } else if (!markShared(pat, n, 12, 3, shared)) {
         return {};  // the shared columns stand out by far
     }
-    auto type = [&](int v) { return v < n ? 1 : (v < n + p ? 2 : 0); };  // 0 cone row, 1 variable, 2 equality
 
     std::vector<int> perm(N, -1), nodes, stack, local(N, -1);
     nodes.reserve(kMaxComp);
     stack.reserve(N);  // each node is pushed at most once
     std::vector<char> seen(N, 0);
-    Mask orig[kMaxComp], adj[kMaxComp];
-    int waiting[kMaxComp];
     int next = 0, numComp = 0;
     for (int s0 = 0; s0 < N; ++s0) {
         if (shared[s0] || seen[s0]) continue;
@@ -145,65 +215,23 @@ std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
         }
         ++numComp;
         std::sort(nodes.begin(), nodes.end());
-        const int c = static_cast<int>(nodes.size());
-        for (int a = 0; a < c; ++a) local[nodes[a]] = a;
-        Mask boundary = 0, ready = 0;  // the nodes adjacent to the shared block, the nodes that may go
-        for (int a = 0; a < c; ++a) {
-            const int v = nodes[a];
-            Mask m = 0;
-            int count = 0;
-            const int tv = type(v);
-            for (int k = Pp[v]; k < Pp[v + 1]; ++k) {
-                const int w = Pi[k];
-                if (w == v) continue;
-                if (shared[w]) {
-                    boundary |= Mask(1) << a;
-                } else {
-                    m |= Mask(1) << local[w];
-                }
-                if (tv != 0 && type(w) == (tv == 1 ? 0 : 1)) {
-                    if (tv == 2 && shared[w]) return {};  // would wait for the shared block
-                    ++count;
-                }
-            }
-            orig[a] = adj[a] = m;
-            waiting[a] = tv == 1 ? std::min(count, 1) : (tv == 2 ? count : 0);
-            if (waiting[a] == 0) ready |= Mask(1) << a;
-        }
-        Mask remaining = c == 64 ? ~Mask(0) : (Mask(1) << c) - 1;
-        for (int step = 0; step < c; ++step) {
-            // the node that may go with the fewest remaining neighbours, off the boundary if any
-            // is, the first on ties
-            const Mask candidates = remaining & ready;
-            if (!candidates) return {};  // stuck: leave it to the general order
-            const Mask pool = candidates & ~boundary ? candidates & ~boundary : candidates;
-            int best = -1, bestDegree = 0;
-            for (Mask r = pool; r; r &= r - 1) {
-                const int a = __builtin_ctzll(r);
-                const int degree = __builtin_popcountll(adj[a] & remaining);
-                if (best < 0 || degree < bestDegree) best = a, bestDegree = degree;
-            }
-            const Mask nb = adj[best] & remaining & ~(Mask(1) << best);
-            for (Mask r = nb; r; r &= r - 1) {
-                const int u = __builtin_ctzll(r);
-                adj[u] |= nb & ~(Mask(1) << u);
-            }
-            if (boundary >> best & 1) boundary |= nb;
-            remaining &= ~(Mask(1) << best);
-            perm[nodes[best]] = next++;
-            const int tb = type(nodes[best]);
-            const int unlocks = tb == 0 ? 1 : (tb == 1 ? 2 : -1);
-            if (unlocks > 0)
-                for (Mask r = orig[best]; r; r &= r - 1) {
-                    const int u = __builtin_ctzll(r);
-                    if (type(nodes[u]) == unlocks && waiting[u] > 0 && --waiting[u] == 0) ready |= Mask(1) << u;
-                }
-        }
+        if (!orderComponent(pat, n, p, nodes, shared, local, perm, next)) return {};
     }
     if (numComp < 2) return {};
     for (int v = 0; v < N; ++v)
         if (shared[v]) perm[v] = next++;
     CV_Assert(next == N);
+    return perm;
+}
+
+std::vector<int> smallOrder(const Graph& pat, int n, int p) {
+    const int N = pat.size();
+    if (N > 64) return {};
+    std::vector<int> nodes(N), local(N), perm(N, -1);
+    for (int v = 0; v < N; ++v) nodes[v] = v;
+    const std::vector<char> none(N, 0);
+    int next = 0;
+    if (!orderComponent(pat, n, p, nodes, none, local, perm, next)) return {};
     return perm;
 }
 

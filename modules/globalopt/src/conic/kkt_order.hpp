@@ -37,6 +37,12 @@ std::vector<int> arrowOrder(const Graph& pat, int n,
 std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
                                  std::vector<char>& shared, const std::vector<char>* given = nullptr);
 
+/// The order of a system of at most 64 nodes: localArrowOrder's greedy minimum degree (on the exact
+/// elimination graph, under stableOrder's rules) over the whole graph as one component, without a
+/// shared block. It costs a few hundred bit operations where a general minimum-degree code would
+/// spend microseconds on its own set-up. Empty if N > 64 or the rules get stuck.
+std::vector<int> smallOrder(const Graph& pat, int n, int p);
+
 /// The x-columns (of the n variables) that touch at least 3 second-order cone blocks, as a shared
 /// set for localArrowOrder: in a small arrow problem the unknowns a few terms share need not stand
 /// out by degree (resection with 6 points: most of them touch 6–8 rows, like the terms' own

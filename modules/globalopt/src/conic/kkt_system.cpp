@@ -121,7 +121,16 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
         if (!coupling.empty()) local = localArrowOrder(pat, n_, p_, shared, &coupling);
     }
     bool haveOrder = false;
-    if (!local.empty()) {
+    if (local.empty() && dim_ <= 64) {
+        // a small system: one greedy order of the whole graph, no arrow (its dense block would be
+        // most of the matrix)
+        local = smallOrder(pat, n_, p_);
+        if (!local.empty()) {
+            perm_ = std::move(local);
+            haveOrder = true;
+        }
+    }
+    if (!haveOrder && !local.empty()) {
         if (!isStableOrder(pat, n_, p_, local)) local = stableOrder(pat, n_, p_, local);  // built stable
         const int s = arrowTrailing(local);
         if (s >= 0) {

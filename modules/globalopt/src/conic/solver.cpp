@@ -78,11 +78,15 @@ Status Solver::solve() {
                 status = Status::NUMERICAL_ERROR;
                 break;
             }
-            const double gapAbs = std::abs(pcost - dcost);
+            // Clarabel's test (Settings::gapAbsTol); sᵀz/τ² is reported, not tested: with the
+            // residuals within feasTol it is the objective gap up to their terms.
+            const double gapAbs = std::abs(info.primalObjective - info.dualObjective);
             const bool gapOk =
-                (info.gap <= st.gapAbsTol && gapAbs <= st.gapAbsTol) ||
-                (std::max(info.gap, gapAbs) <= st.gapRelTol * std::min(std::abs(pcost), std::abs(dcost)));
-            if (info.primalResidual <= st.feasTol && info.dualResidual <= st.feasTol && gapOk) {
+                gapAbs <= st.gapAbsTol ||
+                gapAbs <= st.gapRelTol * std::max(1.0, std::min(std::abs(info.primalObjective),
+                                                                std::abs(info.dualObjective)));
+            if (info.primalResidual <= st.feasTol && info.dualResidual <= st.feasTol && gapOk &&
+                d.kappa <= d.tau) {
                 status = Status::OPTIMAL;
                 break;
             }

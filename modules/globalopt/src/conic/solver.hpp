@@ -30,8 +30,10 @@ struct Settings {
     int maxIterations = 100;     ///< Newton steps
     double timeLimit = 0;        ///< seconds, 0 = none
     double feasTol = 1e-8;       ///< ‖primal/dual residual‖∞ relative to 1 + ‖data‖∞
-    double gapAbsTol = 1e-8;     ///< stop when sᵀz/τ² ≤ gapAbsTol …
-    double gapRelTol = 1e-8;     ///< … or when it is ≤ gapRelTol·min(|pcost|, |dcost|)
+    /// The gap test of the termination, Clarabel's: |pcost − dcost| ≤ gapAbsTol or
+    /// ≤ gapRelTol·max(1, min(|pcost|, |dcost|)), objectives in the caller's units.
+    double gapAbsTol = 1e-8;
+    double gapRelTol = 1e-8;
     double infTol = 1e-8;        ///< tolerance of the infeasibility certificates
     double staticReg = 1e-8;     ///< static regularisation of the KKT diagonal
     double dynamicRegEps = 1e-13;///< pivots smaller than this are replaced …
