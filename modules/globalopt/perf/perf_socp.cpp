@@ -27,17 +27,20 @@ double median(std::vector<double> v) {
 int main(int argc, char** argv) {
     int repeat = 50;
     bool answers = false;
+    Settings settings;
     std::vector<std::string> files;
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc)
             repeat = std::max(1, std::atoi(argv[++i]));
         else if (!std::strcmp(argv[i], "--answers"))
             answers = true;
+        else if (!std::strcmp(argv[i], "--verbose") && i + 1 < argc)
+            settings.verbose = std::atoi(argv[++i]);
         else
             files.push_back(argv[i]);
     }
     if (files.empty()) {
-        std::fprintf(stderr, "usage: perf_socp [--repeat N] [--answers] file.cbf ...\n");
+        std::fprintf(stderr, "usage: perf_socp [--repeat N] [--answers] [--verbose LEVEL] file.cbf ...\n");
         return 2;
     }
     std::printf("%-40s %5s %5s %9s %9s %9s %9s %9s\n", "file", "dim", "iter", "setup_us", "solve_us",
@@ -47,7 +50,7 @@ int main(int argc, char** argv) {
         std::vector<double> setup, solve, kkt, scale;
         Info info;
         for (int r = 0; r < repeat; ++r) {
-            Solver s(p);
+            Solver s(p, settings);
             s.solve();
             info = s.info();
             setup.push_back(1e6 * info.timeSetup);

@@ -59,8 +59,11 @@ Status Solver::solve() {
             const double sz = d.s.dot(d.z);
             const double mu = (sz + d.tau * d.kappa) / (nu + 1);
             d.mu = mu;
+            // The direction solves are checked (and refined) once μ is 1e-6 of its start: the last
+            // few iterations. 1e-4 cost 4–6 % more on resection with the same iterations on the 144
+            // CBF files; 1e-7 lost a planted-optimum instance of the C++ random tests.
             if (iter == iterBase)
-                d.refineBelowMu = 1e-4 * mu;
+                d.refineBelowMu = 1e-6 * mu;
             info.iterations = iter;
             info.primalObjective = pcost / d.eq.sigma;  // in the caller's units
             info.dualObjective = dcost / d.eq.sigma;
