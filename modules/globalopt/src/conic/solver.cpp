@@ -43,6 +43,8 @@ Status Solver::solve() {
     auto iterate = [&]() {
         Status status = Status::MAX_ITERATIONS;
         int stalls = 0;
+        double lastStep = 0;  // the step length that made this iterate (0: none yet)
+        int backtracks = 0;
         // K·sol1 = (−c, b, h), the direction of τ, every iteration: rhs is set once (the directions'
         // right-hand sides go to rhsB).
         d.rhs.head(d.n) = -d.cI;
@@ -136,11 +138,27 @@ Status Solver::solve() {
             d.cones.product(lambda.data(), lambda.data(), d.dsCorr.data());
             d.directionRhs(1.0, d.dsCorr, d.rhsB);
             d.factorAndSolve(false, d.mu > d.refineBelowMu ? -1 : st.refineSteps, info, true, rhsNorm);
+            if (d.kktResidual > 1e-3 * (1 + rhsNorm) && lastStep > 0 && backtracks < 3 &&
+                d.backtrack(0.5 * lastStep)) {
+                // The Newton system broke down here (W² too ill-conditioned for the factor, larger δ
+                // tried): half of the last step back, to a more central point, and on from there.
+                if (st.verbose > 1)
+                    std::printf("     backtrack %.3f of the last step\n", 0.5 * lastStep);
+                lastStep *= 0.5;
+                ++backtracks;
+                ticksKkt += phaseTicks() - t1;
+                continue;
+            }
             d.directionFinish(1.0, d.tau * d.kappa, true);
             const std::uint64_t t2 = phaseTicks();
             ticksKkt += t2 - t1;
             const double alphaAff = d.stepLength(1.0);
-            const double sigma = std::pow(std::max(0.0, std::min(1.0, 1 - alphaAff)), 3);
+            // Mehrotra's centring σ = (μ_aff/μ)^2; in the embedding the affine direction has
+            // Δsᵀ Δz + Δτ Δκ = 0, so μ_aff/μ = 1 − α_aff. Clarabel and ECOS take the cube: the square
+            // took 2.5–3.6 % fewer iterations on the bench's shapes (1976 → 1904 on the 144 CBF
+            // files; 1941 → 1892 on 150 other nodes of the same shapes, three norms).
+            const double oneMinus = std::max(0.0, std::min(1.0, 1 - alphaAff));
+            const double sigma = oneMinus * oneMinus;
 
             // --- combined (corrector) step: d_s = λ∘λ + (W⁻¹Δs_aff)∘(WΔz_aff) − σμe
             d.cones.applyWinv(d.ds.data(), d.t1.data());
@@ -201,6 +219,7 @@ Status Solver::solve() {
             }
             d.tau += a * d.dtau;
             d.kappa += a * d.dkappa;
+            lastStep = a;
         }
         return status;
     };

@@ -223,8 +223,12 @@ struct Solver::Impl {
     /// Factors and solves K·sol1 = rhs (and, with both, K·sol2 = rhsB in the same pass). rhsNorm:
     /// infNorm(rhs), which the main loop's constant rhs has once per solve.
     void factorAndSolve(bool identity, int refine, Info& info, bool both, double rhsNorm);
+    double kktResidual = 0;  // factorAndSolve: the residual of the solve it kept (0 if unchecked)
     double mu = 0, refineBelowMu = 0;  // current μ; refine the direction solves only below this
     double stepLength(double alphaMax);
+    /// Takes back h of the last step (dx … dkappa still hold its direction): false, and nothing
+    /// changed, if the point there is not strictly interior.
+    bool backtrack(double h);
     void finish(Status status);
     double bz() const { return bI.dot(y) + h.dot(z); }
     /// Internal (equilibrated, rotated cones mapped) iterates to the caller's problem and back.

@@ -40,6 +40,7 @@ void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info, bool bo
     for (int attempt = 0;; ++attempt) {
         factorWith(reg);
         const double res = solveWith();
+        kktResidual = res;
         if (set.verbose > 1)
             std::printf("     factor with reg %.1e: residual %.2e\n", reg, res);
         // The breakdowns a larger δ mends leave residuals near 1 (see above). Late iterations often
@@ -49,6 +50,7 @@ void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info, bool bo
             return;
         if (attempt == 3 && res < bestRes)
             return;  // the last attempt, and the best: keep it
+        kktResidual = std::min(res, bestRes);  // what the paths below keep
         if (res < bestRes) {
             // Kept aside while a larger δ is tried (the factor, its δ and the solutions): going back
             // to it then needs neither the factorisation nor the solves again, which would repeat
@@ -61,7 +63,7 @@ void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info, bool bo
                 bestSol2 = sol2;
         } else if (reg != bestReg && !std::isfinite(bestRes)) {  // nothing better kept: as it was
             factorWith(bestReg);
-            solveWith();
+            kktResidual = solveWith();
             return;
         } else if (reg != bestReg) {  // worse than a smaller δ: go back to the best one
             if (identity)
@@ -127,6 +129,21 @@ void Solver::Impl::directionFinish(double dScale, double dkappaTarget, bool affi
     }
     directionFinite = finite && !anyNonFinite(bad);
     dkappa = -(dkappaTarget + kappa * dtau) / tau;
+}
+
+bool Solver::Impl::backtrack(double h) {
+    const bool ok = axpyFinite(s.data(), -h, ds.data(), t1.data(), m) &&
+                    axpyFinite(z.data(), -h, dz.data(), t2.data(), m);
+    if (!ok || !cones.interior(t1.data()) || !cones.interior(t2.data()) || !(tau - h * dtau > 0) ||
+        !(kappa - h * dkappa > 0))
+        return false;
+    x -= h * dx;
+    y -= h * dy;
+    s.swap(t1);
+    z.swap(t2);
+    tau -= h * dtau;
+    kappa -= h * dkappa;
+    return true;
 }
 
 double Solver::Impl::stepLength(double alphaMax) {
