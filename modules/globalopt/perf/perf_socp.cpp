@@ -26,7 +26,7 @@ double median(std::vector<double> v) {
 
 int main(int argc, char** argv) {
     int repeat = 50;
-    bool answers = false;
+    bool answers = false, setupOnly = false;
     Settings settings;
     std::vector<std::string> files;
     for (int i = 1; i < argc; ++i) {
@@ -34,13 +34,15 @@ int main(int argc, char** argv) {
             repeat = std::max(1, std::atoi(argv[++i]));
         else if (!std::strcmp(argv[i], "--answers"))
             answers = true;
+        else if (!std::strcmp(argv[i], "--setup-only"))
+            setupOnly = true;  // construct the Solver only (for profiling the shape analysis)
         else if (!std::strcmp(argv[i], "--verbose") && i + 1 < argc)
             settings.verbose = std::atoi(argv[++i]);
         else
             files.push_back(argv[i]);
     }
     if (files.empty()) {
-        std::fprintf(stderr, "usage: perf_socp [--repeat N] [--answers] [--verbose LEVEL] file.cbf ...\n");
+        std::fprintf(stderr, "usage: perf_socp [--repeat N] [--answers] [--verbose LEVEL] [--setup-only] file.cbf ...\n");
         return 2;
     }
     std::printf("%-40s %5s %5s %9s %9s %9s %9s %9s\n", "file", "dim", "iter", "setup_us", "solve_us",
@@ -51,7 +53,8 @@ int main(int argc, char** argv) {
         Info info;
         for (int r = 0; r < repeat; ++r) {
             Solver s(p, settings);
-            s.solve();
+            if (!setupOnly)
+                s.solve();
             info = s.info();
             setup.push_back(1e6 * info.timeSetup);
             solve.push_back(1e6 * info.timeTotal);
