@@ -126,6 +126,34 @@ TEST(Globalopt_Socp, ConvenienceSolveMatchesSolver) {
     EXPECT_FALSE(info.brief().empty());
 }
 
+// A Solver takes over the buffers of the last one destroyed on its thread: its answers must be those
+// of a Solver with fresh buffers, bit for bit, whatever shape the last one had.
+TEST(Globalopt_Socp, ReusedBuffersGiveTheBitsOfFreshOnes) {
+    TestRng rng;
+    const KnownProblem p = separableMixed(rng);
+    const KnownProblem q = leastSquares(randomMatrix(rng, 30, 5), randomVector(rng, 30), true);
+    auto run = [](const Problem& problem) {
+        Solver solver(problem);
+        EXPECT_EQ(solver.solution().x.size(), 0) << "a new Solver reports a solution before solving";
+        EXPECT_EQ(solver.info().iterations, 0);
+        solver.solve();
+        return std::make_pair(solver.info(), solver.solution());
+    };
+    const auto first = run(p.problem);  // the buffers of whatever ran before
+    run(q.problem);                     // of another shape
+    const auto again = run(p.problem);  // of q's Solver
+    const auto third = run(p.problem);  // of p's own shape
+    for (const auto* r : {&again, &third}) {
+        EXPECT_EQ(r->first.status, first.first.status);
+        EXPECT_EQ(r->first.iterations, first.first.iterations);
+        EXPECT_EQ(r->first.primalObjective, first.first.primalObjective);
+        EXPECT_EQ(r->first.dualObjective, first.first.dualObjective);
+        EXPECT_EQ(r->first.lowerBound, first.first.lowerBound);
+        EXPECT_TRUE(r->second.x == first.second.x && r->second.z == first.second.z);
+        EXPECT_TRUE(r->second.y == first.second.y && r->second.s == first.second.s);
+    }
+}
+
 TEST(Globalopt_Socp, StatusNamesAreDistinct) {
     const std::vector<Status> all = {
         Status::UNSOLVED,       Status::OPTIMAL,    Status::PRIMAL_INFEASIBLE, Status::DUAL_INFEASIBLE,

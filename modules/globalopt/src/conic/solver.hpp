@@ -93,7 +93,10 @@ struct Solution {
 class Solver {
 public:
     /// Validates the problem (throws cv::Exception on bad input) and does all shape-dependent
-    /// work: cone bookkeeping, KKT pattern, fill-reducing ordering, symbolic factorisation.
+    /// work: cone bookkeeping, KKT pattern, fill-reducing ordering, symbolic factorisation. The
+    /// buffers of the last Solver destroyed on this thread are reused (every value is set anew), so
+    /// that a run of Solvers of one shape — the nodes of a branch and bound, a batch of points —
+    /// allocates next to nothing and works in memory that is still in cache.
     explicit Solver(const Problem& problem, const Settings& settings = Settings());
     ~Solver();
     Solver(const Solver&) = delete;
@@ -118,6 +121,8 @@ public:
 private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
+    /// The Impl of the last Solver destroyed on this thread, kept for its buffers (see ~Solver).
+    static std::unique_ptr<Impl>& spareImpl();
 };
 
 /// Convenience: one solve.

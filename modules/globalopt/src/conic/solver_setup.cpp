@@ -100,19 +100,42 @@ void Solver::Impl::toInternal(const Solution& in) {
 
 // Initial point of ECOS: s from min ½‖s‖² s.t. Ax = b, Gx + s = h, z from min ½‖z‖² s.t.
 // Aᵀy + Gᵀz + c = 0 (both one solve with W = I), each shifted into the cone interior.
-Solver::Solver(const Problem& problem, const Settings& settings) : impl_(new Impl) {
+Solver::Solver(const Problem& problem, const Settings& settings) {
     problem.validate();
     std::string why;
     if (!settings.isValid(&why))
         CV_Error(cv::Error::StsBadArg, "conic::Settings: " + why);
     const auto t0 = Clock::now();
+    std::unique_ptr<Impl>& spare = spareImpl();
+    if (spare) {
+        // The last destroyed Solver's state: setupInternal sets every buffer and value a solve reads
+        // (it is what setSettings re-runs on a used Impl); what lives outside it is reset here.
+        impl_ = std::move(spare);
+        impl_->havePrevious = false;
+        impl_->solution = Solution();
+        impl_->info = Info();
+    } else {
+        impl_.reset(new Impl);
+    }
     impl_->prob = problem;
     impl_->set = settings;
     impl_->setupInternal();
     impl_->info.timeSetup = seconds(t0, Clock::now());
 }
 
-Solver::~Solver() = default;
+std::unique_ptr<Solver::Impl>& Solver::spareImpl() {
+    thread_local std::unique_ptr<Impl> spare;
+    return spare;
+}
+
+// Keeps the Impl for the next Solver on this thread (the latest one: the likeliest to have the next
+// one's shape). Through glibc's allocator in a long-lived process (Python), the ~110 allocations of a
+// two-view triangulation's setup were about a quarter of its setup and solve, and fresh memory
+// slowed the solve itself (both measured with a larger tcache as a stand-in).
+Solver::~Solver() {
+    if (impl_)
+        spareImpl() = std::move(impl_);
+}
 
 namespace {
 
