@@ -30,8 +30,13 @@ double boxMin(double rl, double rh, double lo, double hi) {
 }  // namespace
 
 VariableBounds collectBounds(const Problem& p) {
-    const int n = p.numVariables();
     VariableBounds bnd;
+    collectBounds(p, bnd);
+    return bnd;
+}
+
+void collectBounds(const Problem& p, VariableBounds& bnd) {
+    const int n = p.numVariables();
     bnd.lo = Vector::Constant(n, -kInf);
     bnd.hi = Vector::Constant(n, kInf);
     if (p.xlo.size() == n) bnd.lo = p.xlo;
@@ -41,12 +46,9 @@ VariableBounds collectBounds(const Problem& p) {
     bnd.loQ = bnd.hiQ = bnd.loG = bnd.hiG = Vector::Zero(n);
 
     // Count entries per row (structural non-zeros with a non-zero value) of A and the orthant rows of G.
-    struct Row {  // per row (one array, one allocation): entries, the column and value of the last one
-        int count = 0, col = -1;
-        double val = 0;
-    };
     auto singletonBounds = [&](const SparseMatrix& M, const Vector& rhs, int rowsUsed, bool equality) {
-        std::vector<Row> rows(rowsUsed);
+        std::vector<VariableBounds::RowCount>& rows = bnd.rows;
+        rows.assign(rowsUsed, VariableBounds::RowCount());
         for (int j = 0; j < M.outerSize(); ++j)
             for (int k = M.outerIndexPtr()[j]; k < M.outerIndexPtr()[j + 1]; ++k) {
                 const int i = M.innerIndexPtr()[k];
@@ -78,7 +80,6 @@ VariableBounds collectBounds(const Problem& p) {
     };
     singletonBounds(p.G, p.h, p.cones.nonneg, false);
     if (p.A.rows() > 0) singletonBounds(p.A, p.b, static_cast<int>(p.A.rows()), true);
-    return bnd;
 }
 
 void repairDual(const Cones& cones, Vector& z) {

@@ -24,11 +24,19 @@ struct VariableBounds {
     /// without the missing bound).
     std::vector<int> loRow, hiRow;
     Vector loQ, hiQ, loG, hiG;
+    /// Scratch of collectBounds: per row, its entries and the column and value of the last one.
+    struct RowCount {
+        int count = 0, col = -1;
+        double val = 0;
+    };
+    std::vector<RowCount> rows;
 };
 
 /// Merges Problem::xlo/xhi with the bounds implied by singleton rows of the orthant part of G and
 /// of A (box rows), each widened by its rounding error.
 VariableBounds collectBounds(const Problem& p);
+/// The same into bnd, reusing its buffers.
+void collectBounds(const Problem& p, VariableBounds& bnd);
 
 /// z ← the nearest point of K* in the sense above (orthant: max(z, 0); SOC: raise z₀; rotated:
 /// raise the smaller of u, v), with a margin covering the rounding of the cone test.

@@ -20,6 +20,10 @@ class ConeSet {
 public:
     ConeSet() = default;
     ConeSet(int nonneg, const std::vector<int>& socSizes);
+    /// Whether this is the cone set the constructor would build from these arguments.
+    bool hasShape(int nonneg, const std::vector<int>& socSizes) const {
+        return nonneg == nonneg_ && socSizes == socSize_;
+    }
 
     int rows() const { return rows_; }
     int degree() const { return nonneg_ + static_cast<int>(socStart_.size()); }

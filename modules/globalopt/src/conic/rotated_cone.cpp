@@ -29,10 +29,21 @@ void mapRotatedRows(const std::vector<int>& starts, double* v) {
 }
 
 SparseMatrix mapRotatedMatrix(const SparseMatrix& G, const std::vector<int>& starts) {
-    if (starts.empty()) return G;
+    SparseMatrix out;
+    std::vector<char> role;
+    mapRotatedMatrix(G, starts, out, role);
+    return out;
+}
+
+void mapRotatedMatrix(const SparseMatrix& G, const std::vector<int>& starts, SparseMatrix& out,
+                      std::vector<char>& role) {
+    if (starts.empty()) {
+        out = G;
+        return;
+    }
     const double r = std::sqrt(0.5);
     // role[i]: 1 if row i is the u row of a rotated block (its v row is i + 1), 2 if the v row, else 0.
-    std::vector<char> role(G.rows(), 0);
+    role.assign(G.rows(), 0);
     for (int o : starts) role[o] = 1, role[o + 1] = 2;
     // Columns of G are sorted by row, so a block's u and v entries are adjacent when both exist.
     // Pass 1 counts, pass 2 fills; a lone u or v entry becomes both rows (zeros kept).
@@ -58,8 +69,8 @@ SparseMatrix mapRotatedMatrix(const SparseMatrix& G, const std::vector<int>& sta
         }
     };
     // Written straight into the result's compressed arrays (no intermediate copy).
-    SparseMatrix out(G.rows(), G.cols());
-    int* colStart = out.outerIndexPtr();  // zeroed by the constructor
+    out.resize(G.rows(), G.cols());
+    int* colStart = out.outerIndexPtr();  // zeroed by resize
     for (int j = 0; j < G.cols(); ++j) {
         int c = 0;
         forEach(j, [&](int, double) { ++c; });
@@ -73,7 +84,6 @@ SparseMatrix mapRotatedMatrix(const SparseMatrix& G, const std::vector<int>& sta
             rowIndex[q] = i;
             values[q++] = v;
         });
-    return out;
 }
 
 }  // namespace conic

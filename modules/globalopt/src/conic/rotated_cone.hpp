@@ -21,6 +21,9 @@ void mapRotatedRows(const std::vector<int>& starts, double* v);
 /// share the union of their patterns, zeros kept), so a later call with new values of G
 /// yields the same pattern.
 SparseMatrix mapRotatedMatrix(const SparseMatrix& G, const std::vector<int>& starts);
+/// The same into out (its storage reused); role is scratch.
+void mapRotatedMatrix(const SparseMatrix& G, const std::vector<int>& starts, SparseMatrix& out,
+                      std::vector<char>& role);
 
 }  // namespace conic
 }  // namespace globalopt

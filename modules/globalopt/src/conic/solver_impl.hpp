@@ -174,6 +174,7 @@ struct Solver::Impl {
 
     // Internal data: rotated blocks mapped to second-order cones.
     std::vector<int> rotStarts;
+    std::vector<char> rowRole;  // scratch of mapRotatedMatrix
     SparseMatrix A, G;  // equilibrated
     Vector cI, bI, h;   // equilibrated c, b, h
     Equilibration eq;

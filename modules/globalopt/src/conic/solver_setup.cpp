@@ -23,19 +23,19 @@ void Solver::Impl::setupInternal() {
     prob.A.makeCompressed();
     rotStarts = rotatedBlockStarts(prob.cones);
     A = prob.A;
-    SparseMatrix mapped = mapRotatedMatrix(prob.G, rotStarts);
-    G.swap(mapped);  // assigning would copy it (Eigen's sparse matrices have no move assignment)
+    mapRotatedMatrix(prob.G, rotStarts, G, rowRole);
     G.makeCompressed();
     std::vector<int> socSizes = prob.cones.soc;
     socSizes.insert(socSizes.end(), prob.cones.rsoc.begin(), prob.cones.rsoc.end());
-    cones = ConeSet(prob.cones.nonneg, socSizes);
+    if (!cones.hasShape(prob.cones.nonneg, socSizes))  // else the reused one (its values are set per solve)
+        cones = ConeSet(prob.cones.nonneg, socSizes);
     eq.compute(A, G, prob.c, cones, set.equilibrate && n > 0 ? 10 : 0);
     eq.scaleMatrix(A, eq.EA);
     eq.scaleMatrix(G, eq.EG);
     refreshC();
     refreshB();
     refreshH();
-    bounds = collectBounds(prob);
+    collectBounds(prob, bounds);
     kkt.setup(A, G, cones, set.staticReg);
 
     const int N = n + p + m;
@@ -160,7 +160,7 @@ void Solver::updateC(const Vector& c) {
 void Solver::updateB(const Vector& b) {
     requireUpdate("updateB: b has", b, impl_->p);
     impl_->prob.b = b;
-    impl_->bounds = collectBounds(impl_->prob);
+    collectBounds(impl_->prob, impl_->bounds);
     impl_->refreshB();
     impl_->refreshNorms();
 }
@@ -168,7 +168,7 @@ void Solver::updateB(const Vector& b) {
 void Solver::updateH(const Vector& h) {
     requireUpdate("updateH: h has", h, impl_->m);
     impl_->prob.h = h;
-    impl_->bounds = collectBounds(impl_->prob);
+    collectBounds(impl_->prob, impl_->bounds);
     impl_->refreshH();
 }
 
@@ -181,7 +181,7 @@ void Solver::updateGValues(const Vector& values) {
     std::copy(Gi.valuePtr(), Gi.valuePtr() + Gi.nonZeros(), d.G.valuePtr());
     d.eq.scaleMatrix(d.G, d.eq.EG);  // the scaling stays that of setup
     d.kkt.refreshData();
-    d.bounds = collectBounds(d.prob);
+    collectBounds(d.prob, d.bounds);
 }
 
 void Solver::updateBounds(const Vector& xlo, const Vector& xhi) {
@@ -196,7 +196,7 @@ void Solver::updateBounds(const Vector& xlo, const Vector& xhi) {
         pr.xhi = oldHi;
         throw;
     }
-    impl_->bounds = collectBounds(pr);
+    collectBounds(pr, impl_->bounds);
 }
 
 void Solver::setSettings(const Settings& settings) {
