@@ -20,7 +20,8 @@ void BlockLdl::analyse(int n, const std::vector<int>& colStart, const std::vecto
 
     // The stored rows of W: the rows of K₁₂ closed under elimination-tree parents (a parent comes
     // after its child, so one ascending pass closes the set).
-    std::vector<int> stored(n1_, -1);
+    std::vector<int>& stored = stored_;
+    stored.assign(n1_, -1);
     row22_.clear(), col22_.clear(), idx22_.clear();
     for (std::vector<int>* v : {&row22_, &col22_, &idx22_}) v->reserve(s_ * (s_ + 1) / 2);
     for (int j = n1_; j < n; ++j)
@@ -43,9 +44,11 @@ void BlockLdl::analyse(int n, const std::vector<int>& colStart, const std::vecto
     // The component (etree root) of each stored row; the components' ranges in rows_ if each is
     // one run (the arrow orders number a term's nodes consecutively).
     {
-        std::vector<int> root(n1_);
+        std::vector<int>& root = root_;
+        root.resize(n1_);
         for (int i = n1_ - 1; i >= 0; --i) root[i] = parent[i] < 0 ? i : root[parent[i]];
-        std::vector<char> done(n1_, 0);
+        std::vector<char>& done = done_;
+        done.assign(n1_, 0);
         compStart_.clear();
         for (size_t k = 0; k < rows_.size(); ++k) {
             const int c = root[rows_[k]];
@@ -75,7 +78,8 @@ void BlockLdl::analyse(int n, const std::vector<int>& colStart, const std::vecto
     pullRow_.resize(pullStart_[R]);
     pullIdx_.resize(pullStart_[R]);
     {
-        std::vector<int> next(pullStart_.begin(), pullStart_.end() - 1);
+        std::vector<int>& next = next_;
+        next.assign(pullStart_.begin(), pullStart_.end() - 1);
         for (int k = 0; k < R; ++k)
             for (int q = Lp[rows_[k]]; q < Lp[rows_[k] + 1]; ++q) {
                 const int at = next[stored[Li[q]]]++;
@@ -125,11 +129,14 @@ bool BlockLdl::findLowRank() {
     // A row within 1e-13 (relative, in ∞-norm) of a multiple f of a basis row j is that multiple;
     // else it joins the basis (f = 1), unless the basis is full (−1).
     const int maxRank = s / 2;  // more gains too little
-    std::vector<double> basis(static_cast<size_t>(maxRank) * s);
-    std::vector<double> coef(static_cast<size_t>(R) * maxRank, 0.0);
+    std::vector<double>& basis = basis_;
+    basis.assign(static_cast<size_t>(maxRank) * s, 0.0);
+    std::vector<double>& coef = coef_;
+    coef.assign(static_cast<size_t>(R) * maxRank, 0.0);
     // The multiple is taken at the basis row's largest entry (its index kept with it), then checked
     // on every entry.
-    std::vector<int> pivot(maxRank);
+    std::vector<int>& pivot = pivot_;
+    pivot.assign(maxRank, 0);
     auto place = [&](const double* k, double kmax, double* Bc, int& rc, int limit, double& f) {
         const double tol = 1e-13 * kmax;
         for (int j = 0; j < rc; ++j) {
@@ -153,8 +160,10 @@ bool BlockLdl::findLowRank() {
     // unknowns — a denominator's bounds — are components of their own); the recurrence of V stays
     // inside a component, so inside a block. A block with fewer basis rows pads with zero rows.
     int rank = 0;
-    std::vector<double> bases;
-    std::vector<int> blockRank;
+    std::vector<double>& bases = bases_;
+    bases.clear();
+    std::vector<int>& blockRank = blockRank_;
+    blockRank.clear();
     blockStart_.assign(1, 0);
     int rb = 0;  // basis rows of the open block
     auto closeBlock = [&]() {

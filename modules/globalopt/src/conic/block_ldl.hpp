@@ -116,6 +116,10 @@ private:
     std::vector<int> compStart_, blockStart_;
     RowMatrix M_, B_, V_, savedV_;
     mutable std::vector<double> u_;  // r·C scratch of lowRankSolveCoupling<_, 0, C>
+    // Scratch of analyse() and findLowRank(), kept so that a reused object does not allocate it.
+    std::vector<int> stored_, root_, next_, pivot_, blockRank_;
+    std::vector<char> done_;
+    std::vector<double> basis_, coef_, bases_;
 };
 
 }  // namespace conic

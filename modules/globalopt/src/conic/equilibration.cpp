@@ -73,7 +73,7 @@ void Equilibration::compute(const SparseMatrix& A, const SparseMatrix& G, const 
     EG = Vector::Ones(G.rows());
     sigma = 1;
     // The norms of the columns, of A's rows and of G's rows, one after another in one vector.
-    Vector work(n + A.rows() + G.rows());
+    work.resize(n + A.rows() + G.rows());
     double* col = work.data();
     double* rowA = col + n;
     double* rowG = rowA + A.rows();

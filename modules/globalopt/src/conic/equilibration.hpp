@@ -17,6 +17,7 @@ namespace conic {
 struct Equilibration {
     Vector D, EA, EG;  ///< column and row scalings (all 1: none)
     double sigma = 1;  ///< cost scaling
+    Vector work;       ///< scratch of compute (kept for a reused object)
 
     /// Computes the scalings from A, G (internal, second-order cones only) and c, in `iterations`
     /// Ruiz sweeps, each factor clamped to [1e-2, 1e2] (1e±4, as Clarabel, broke a random problem

@@ -173,26 +173,31 @@ bool orderComponent(const Graph& pat, int n, int p, const std::vector<int>& node
 
 }  // namespace
 
-std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
-                                 std::vector<char>& shared, const std::vector<char>* given) {
+bool localArrowOrder(const Graph& pat, int n, int p, std::vector<char>& shared, std::vector<int>& perm,
+                     OrderScratch& scratch, const std::vector<char>* given) {
     constexpr int kMaxComp = 64;
     const int N = pat.size();
     // Small systems are one component for smallOrder.
-    if (N < 64) return {};
+    if (N < 64) return false;
     const int* Pp = pat.start.data();
     const int* Pi = pat.index.data();
     if (given) {
         shared = *given;
         const int numShared = static_cast<int>(std::count(shared.begin(), shared.end(), 1));
-        if (numShared == 0 || numShared > N / 4) return {};
+        if (numShared == 0 || numShared > N / 4) return false;
     } else if (!markShared(pat, n, 12, 3, shared)) {
-        return {};  // the shared columns stand out by far
+        return false;  // the shared columns stand out by far
     }
 
-    std::vector<int> perm(N, -1), nodes, stack, local(N, -1);
+    perm.assign(N, -1);
+    std::vector<int>& nodes = scratch.nodes;
+    std::vector<int>& stack = scratch.stack;
+    std::vector<int>& local = scratch.local;
+    local.assign(N, -1);
     nodes.reserve(kMaxComp);
     stack.reserve(N);  // each node is pushed at most once
-    std::vector<char> seen(N, 0);
+    std::vector<char>& seen = scratch.seen;
+    seen.assign(N, 0);
     int next = 0, numComp = 0;
     for (int s0 = 0; s0 < N; ++s0) {
         if (shared[s0] || seen[s0]) continue;
@@ -203,7 +208,7 @@ std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
         while (!stack.empty()) {
             const int v = stack.back();
             stack.pop_back();
-            if (static_cast<int>(nodes.size()) == kMaxComp) return {};
+            if (static_cast<int>(nodes.size()) == kMaxComp) return false;
             nodes.push_back(v);
             for (int k = Pp[v]; k < Pp[v + 1]; ++k) {
                 const int w = Pi[k];
@@ -215,24 +220,26 @@ std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
         }
         ++numComp;
         std::sort(nodes.begin(), nodes.end());
-        if (!orderComponent(pat, n, p, nodes, shared, local, perm, next)) return {};
+        if (!orderComponent(pat, n, p, nodes, shared, local, perm, next)) return false;
     }
-    if (numComp < 2) return {};
+    if (numComp < 2) return false;
     for (int v = 0; v < N; ++v)
         if (shared[v]) perm[v] = next++;
     CV_Assert(next == N);
-    return perm;
+    return true;
 }
 
-std::vector<int> smallOrder(const Graph& pat, int n, int p) {
+bool smallOrder(const Graph& pat, int n, int p, std::vector<int>& perm, OrderScratch& scratch) {
     const int N = pat.size();
-    if (N > 64) return {};
-    std::vector<int> nodes(N), local(N), perm(N, -1);
+    if (N > 64) return false;
+    std::vector<int>& nodes = scratch.nodes;
+    nodes.resize(N);
     for (int v = 0; v < N; ++v) nodes[v] = v;
-    const std::vector<char> none(N, 0);
+    scratch.local.assign(N, -1);
+    scratch.none.assign(N, 0);
+    perm.assign(N, -1);
     int next = 0;
-    if (!orderComponent(pat, n, p, nodes, none, local, perm, next)) return {};
-    return perm;
+    return orderComponent(pat, n, p, nodes, scratch.none, scratch.local, perm, next);
 }
 
 std::vector<int> stableOrder(const Graph& pat, int n, int p,

@@ -18,6 +18,13 @@ struct Graph {
     int size() const { return static_cast<int>(start.size()) - 1; }
 };
 
+/// Scratch of localArrowOrder and smallOrder (kept by the caller, so that a reused KktSystem does
+/// not allocate it).
+struct OrderScratch {
+    std::vector<int> nodes, stack, local;
+    std::vector<char> seen, none;
+};
+
 /// The arrow order: the unknowns shared by many terms (x-columns of unusually high degree) last,
 /// every connected component of the rest (a term: its own variables and cone rows) contiguous,
 /// each in the order `base` gives it. Eliminating a whole term before the shared block is what
@@ -33,15 +40,16 @@ std::vector<int> arrowOrder(const Graph& pat, int n,
 /// one of its cone rows, an equality row after all of its variables), with the nodes adjacent to the
 /// shared block (or filled towards it) taken last; components one after another, the shared nodes
 /// at the end. Empty if the pattern does not qualify (the caller falls back to minimum degree).
-/// With `given`, those are the shared nodes (instead of the high-degree columns).
-std::vector<int> localArrowOrder(const Graph& pat, int n, int p,
-                                 std::vector<char>& shared, const std::vector<char>* given = nullptr);
+/// With `given`, those are the shared nodes (instead of the high-degree columns). The order goes
+/// to perm (overwritten either way); false if there is none.
+bool localArrowOrder(const Graph& pat, int n, int p, std::vector<char>& shared, std::vector<int>& perm,
+                     OrderScratch& scratch, const std::vector<char>* given = nullptr);
 
 /// The order of a system of at most 64 nodes: localArrowOrder's greedy minimum degree (on the exact
 /// elimination graph, under stableOrder's rules) over the whole graph as one component, without a
 /// shared block. It costs a few hundred bit operations where a general minimum-degree code would
-/// spend microseconds on its own set-up. Empty if N > 64 or the rules get stuck.
-std::vector<int> smallOrder(const Graph& pat, int n, int p);
+/// spend microseconds on its own set-up. Into perm; false if N > 64 or the rules get stuck.
+bool smallOrder(const Graph& pat, int n, int p, std::vector<int>& perm, OrderScratch& scratch);
 
 /// The x-columns (of the n variables) that touch at least 3 second-order cone blocks, as a shared
 /// set for localArrowOrder: in a small arrow problem the unknowns a few terms share need not stand

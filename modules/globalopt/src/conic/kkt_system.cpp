@@ -70,7 +70,7 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     // on the full symmetric pattern (Eigen's AMD; P.indices()[new] = old), or the arrow order
     // built from it if its factor is no larger.
     // The symmetric pattern (both triangles) by counting: every KKT position is one entry.
-    Graph pat;
+    Graph& pat = pat_;
     pat.start.assign(dim_ + 1, 0);
     forEachEntry(
         [&](int r, int c, int&) {
@@ -83,7 +83,8 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
         });
     for (int j = 0; j < dim_; ++j) pat.start[j + 1] += pat.start[j];
     pat.index.resize(pat.start[dim_]);
-    std::vector<int> next(pat.start.begin(), pat.start.end() - 1);  // the fill positions (again below)
+    std::vector<int>& next = next_;
+    next.assign(pat.start.begin(), pat.start.end() - 1);  // the fill positions (again below)
     forEachEntry(
         [&](int r, int c, int&) {
             pat.index[next[c]++] = r;
@@ -99,7 +100,7 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
             next[j] = q;
         });
     int trailing = 0;
-    std::vector<char> shared;
+    std::vector<char>& shared = shared_;
     // The size of an arrow order's dense trailing block (from the first shared node on), or −1 when
     // it is too large for BlockLdl (so W stays small).
     auto arrowTrailing = [&](const std::vector<int>& order) {
@@ -110,7 +111,8 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
         return s <= 64 && double(dim_ - s) * s <= 4e6 ? s : -1;
     };
     // The arrow structure with small terms: ordered term by term, no global minimum degree.
-    std::vector<int> local = localArrowOrder(pat, n_, p_, shared);
+    std::vector<int>& local = local_;  // empty: no order (yet)
+    if (!localArrowOrder(pat, n_, p_, shared, local, orderScratch_)) local.clear();
     if (local.empty() && cones.numSoc() >= 3) {
         // the shared unknowns of a small arrow problem need not stand out by degree; they do by
         // the cone blocks they reach (coneCouplingColumns)
@@ -118,23 +120,25 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
         for (int k = 0; k < cones.numSoc(); ++k)
             std::fill_n(socOfRow.begin() + cones.socStart(k), cones.socSize(k), k);
         const std::vector<char> coupling = coneCouplingColumns(n_, Gp, Gi, socOfRow, dim_);
-        if (!coupling.empty()) local = localArrowOrder(pat, n_, p_, shared, &coupling);
+        if (!coupling.empty() && !localArrowOrder(pat, n_, p_, shared, local, orderScratch_, &coupling))
+            local.clear();
     }
     bool haveOrder = false;
     if (local.empty() && dim_ <= 64) {
         // a small system: one greedy order of the whole graph, no arrow (its dense block would be
         // most of the matrix)
-        local = smallOrder(pat, n_, p_);
-        if (!local.empty()) {
-            perm_ = std::move(local);
+        if (smallOrder(pat, n_, p_, local, orderScratch_)) {
+            perm_.swap(local);  // both keep their buffers for a reused KktSystem
             haveOrder = true;
+        } else {
+            local.clear();
         }
     }
     if (!haveOrder && !local.empty()) {
         if (!isStableOrder(pat, n_, p_, local)) local = stableOrder(pat, n_, p_, local);  // built stable
         const int s = arrowTrailing(local);
         if (s >= 0) {
-            perm_ = std::move(local);
+            perm_.swap(local);
             trailing = s;
             haveOrder = true;
         }

@@ -14,6 +14,7 @@
 
 #include "cones.hpp"
 #include "block_ldl.hpp"
+#include "kkt_order.hpp"
 #include "problem.hpp"
 
 #include <vector>
@@ -109,6 +110,11 @@ private:
     bool lastAccurate_ = false;
 
     std::vector<int> perm_;      // perm_[old] = new
+    // Scratch of setup() (kept, so that a reused KktSystem does not allocate it).
+    Graph pat_;
+    std::vector<int> next_, local_;
+    std::vector<char> shared_;
+    OrderScratch orderScratch_;
     std::vector<int> Kp_, Ki_;   // permuted upper triangle, CSC
     std::vector<double> Kx_;
     std::vector<int> sign_;      // expected pivot signs, permuted

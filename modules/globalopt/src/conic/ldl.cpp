@@ -51,10 +51,10 @@ void SparseLdl::analyse(int n, const int* colStart, const int* rowIndex) {
     Ki_.assign(rowIndex, rowIndex + colStart[n]);
     etree_.assign(n, -1);
     Lp_.assign(n + 1, 0);
-    // Scratch of the analysis, one allocation: per column a visited mark (then the next free
-    // position of its column of L), the pattern of the current row, an etree path, a flag.
-    std::vector<int> scratch(4 * static_cast<size_t>(n), 0);
-    int* next = scratch.data();
+    // Scratch of the analysis, one array: per column a visited mark (then the next free position of
+    // its column of L), the pattern of the current row, an etree path, a flag.
+    scratch_.assign(4 * static_cast<size_t>(n), 0);
+    int* next = scratch_.data();
     int* yIdx = next + n;
     int* path = yIdx + n;
     int* inRow = path + n;

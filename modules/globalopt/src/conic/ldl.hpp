@@ -66,6 +66,7 @@ private:
     };
     std::vector<int> schedStart_;  // row k replays steps [schedStart_[k], schedStart_[k + 1])
     std::vector<Step> sched_;
+    std::vector<int> scratch_;  // analyse()'s (kept, so that a reused object does not allocate it)
     std::vector<double> yVals_;                                    // workspace of factor()
 };
 
