@@ -129,9 +129,9 @@ std::unique_ptr<Solver::Impl>& Solver::spareImpl() {
 }
 
 // Keeps the Impl for the next Solver on this thread (the latest one: the likeliest to have the next
-// one's shape). Through glibc's allocator in a long-lived process (Python), the ~110 allocations of a
-// two-view triangulation's setup were about a quarter of its setup and solve, and fresh memory
-// slowed the solve itself (both measured with a larger tcache as a stand-in).
+// one's shape). In a long-lived process (Python) the ~110 allocations of a two-view triangulation's
+// setup went through glibc's slow path and handed the solve fresh memory; with the reuse its setup
+// went 12.3 → 8.3 µs and setup + solve 45 → 34–36 µs (bench seeds, best of 3, median of 20).
 Solver::~Solver() {
     if (impl_)
         spareImpl() = std::move(impl_);
