@@ -9,6 +9,7 @@
 
 #include <cctype>
 #include <cstdio>
+#include <cstdlib>
 #include <initializer_list>
 
 namespace {
@@ -152,6 +153,23 @@ TEST(Globalopt_Socp, ReusedBuffersGiveTheBitsOfFreshOnes) {
         EXPECT_TRUE(r->second.x == first.second.x && r->second.z == first.second.z);
         EXPECT_TRUE(r->second.y == first.second.y && r->second.s == first.second.s);
     }
+}
+
+// The kept Impl lives in a thread_local slot, which is destroyed before static objects at exit: a
+// static Solver destroyed after it must free its own buffers (it crashed with a double free).
+TEST(Globalopt_SocpDeathTest, StaticSolverIsDestroyedCleanlyAtExit) {
+    GTEST_FLAG_SET(death_test_style, "threadsafe");
+    EXPECT_EXIT(
+        {
+            static Solver kept(smallLp(true).problem);
+            kept.solve();
+            {
+                Solver other(smallLp(true).problem);  // fills this thread's slot
+                other.solve();
+            }
+            std::exit(kept.info().status == Status::OPTIMAL ? 0 : 3);
+        },
+        ::testing::ExitedWithCode(0), "");
 }
 
 TEST(Globalopt_Socp, StatusNamesAreDistinct) {

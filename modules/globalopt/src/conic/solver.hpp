@@ -121,8 +121,10 @@ public:
 private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
-    /// The Impl of the last Solver destroyed on this thread, kept for its buffers (see ~Solver).
-    static std::unique_ptr<Impl>& spareImpl();
+    /// The slot of this thread's kept Impl (the last Solver destroyed on the thread, for its
+    /// buffers; see ~Solver), or null once the thread's slot is gone (a Solver destroyed during the
+    /// thread's exit, or a static one at program exit, just frees its own).
+    static std::unique_ptr<Impl>* spareImpl();
 };
 
 /// Convenience: one solve.

@@ -106,11 +106,11 @@ Solver::Solver(const Problem& problem, const Settings& settings) {
     if (!settings.isValid(&why))
         CV_Error(cv::Error::StsBadArg, "conic::Settings: " + why);
     const auto t0 = Clock::now();
-    std::unique_ptr<Impl>& spare = spareImpl();
-    if (spare) {
+    std::unique_ptr<Impl>* spare = spareImpl();
+    if (spare && *spare) {
         // The last destroyed Solver's state: setupInternal sets every buffer and value a solve reads
         // (it is what setSettings re-runs on a used Impl); what lives outside it is reset here.
-        impl_ = std::move(spare);
+        impl_ = std::move(*spare);
         impl_->havePrevious = false;
         impl_->solution = Solution();
         impl_->info = Info();
@@ -123,9 +123,19 @@ Solver::Solver(const Problem& problem, const Settings& settings) {
     impl_->info.timeSetup = seconds(t0, Clock::now());
 }
 
-std::unique_ptr<Solver::Impl>& Solver::spareImpl() {
-    thread_local std::unique_ptr<Impl> spare;
-    return spare;
+std::unique_ptr<Solver::Impl>* Solver::spareImpl() {
+    // The flag is trivially destructible, so it can still be read after the slot's destructor ran
+    // (thread_local objects are destroyed before static ones).
+    thread_local bool gone = false;
+    struct Slot {
+        std::unique_ptr<Impl> impl;
+        bool* gone;
+        ~Slot() { *gone = true; }
+    };
+    if (gone)
+        return nullptr;
+    thread_local Slot slot{nullptr, &gone};
+    return &slot.impl;
 }
 
 // Keeps the Impl for the next Solver on this thread (the latest one: the likeliest to have the next
@@ -133,8 +143,10 @@ std::unique_ptr<Solver::Impl>& Solver::spareImpl() {
 // setup went through glibc's slow path and handed the solve fresh memory; with the reuse its setup
 // went 12.3 → 8.3 µs and setup + solve 45 → 34–36 µs (bench seeds, best of 3, median of 20).
 Solver::~Solver() {
-    if (impl_)
-        spareImpl() = std::move(impl_);
+    if (!impl_)
+        return;
+    if (std::unique_ptr<Impl>* spare = spareImpl())
+        *spare = std::move(impl_);
 }
 
 namespace {
