@@ -1,5 +1,6 @@
 #include "kkt_system.hpp"
 
+#include "float_bits.hpp"
 #include "kkt_order.hpp"
 
 #include <Eigen/OrderingMethods>
@@ -423,23 +424,42 @@ double KktSystem::solve2(const double* rhs, double* sol, const double* rhs2, dou
     return normA;
 }
 
+namespace {
+
+/// max(0, max_i |v_i|) over the entries that are not NaN, in four running maxima (exact and
+/// order-free, so the same number as any other order; a NaN loses every std::max it is the
+/// second argument of). Eigen's maxCoeff with its NaN policies took ~60 ns on the 29 entries of a
+/// two-view system, a third of the residual check there.
+double maxAbsSkippingNaN(const double* v, int len) {
+    double m0 = 0, m1 = 0, m2 = 0, m3 = 0;
+    int i = 0;
+    for (; i + 4 <= len; i += 4) {
+        m0 = std::max(m0, std::abs(v[i]));
+        m1 = std::max(m1, std::abs(v[i + 1]));
+        m2 = std::max(m2, std::abs(v[i + 2]));
+        m3 = std::max(m3, std::abs(v[i + 3]));
+    }
+    for (; i < len; ++i) m0 = std::max(m0, std::abs(v[i]));
+    return std::max(std::max(m0, m1), std::max(m2, m3));
+}
+
+}  // namespace
+
 double KktSystem::refineTarget(const double* rhs, Accuracy accuracy) const {
-    // The targets of Accuracy (the header says why each). ‖rhs‖∞ skipping NaNs by Eigen's vectorised
-    // maximum (exact, so the order of its comparisons does not matter); max(0, ·) for a rhs of NaNs
-    // only, and Eigen's maximum needs an entry.
-    const Eigen::Map<const Eigen::ArrayXd> b(rhs, dim_);
-    const double rhsNorm = dim_ == 0 ? 0.0 : std::max(0.0, b.abs().maxCoeff<Eigen::PropagateNumbers>());
+    // The targets of Accuracy (the header says why each), from ‖rhs‖∞ without its NaNs.
+    const double rhsNorm = maxAbsSkippingNaN(rhs, dim_);
     return accuracy == Accuracy::Tight ? 1e-10 + 1e-11 * rhsNorm : 1e-9 + 1e-10 * rhsNorm;
 }
 
 double KktSystem::finishResidual(const double* b, double* r) const {
-    // r ← b − r (r held K v), and its ∞-norm (∞ if anything is not finite: this maximum propagates
-    // NaNs); vectorised as in refineTarget.
-    if (dim_ == 0) return 0;
-    Eigen::Map<Eigen::ArrayXd> res(r, dim_);
-    res = Eigen::Map<const Eigen::ArrayXd>(b, dim_) - res;
-    const double nrm = res.abs().maxCoeff<Eigen::PropagateNaN>();
-    return std::isfinite(nrm) ? nrm : std::numeric_limits<double>::infinity();
+    // r ← b − r (r held K v), and its ∞-norm; ∞ if any entry is not finite.
+    std::uint64_t bad = 0;
+    for (int i = 0; i < dim_; ++i) {
+        r[i] = b[i] - r[i];
+        bad |= detail::nonFiniteBit(r[i]);
+    }
+    if (detail::anyNonFinite(bad)) return std::numeric_limits<double>::infinity();
+    return maxAbsSkippingNaN(r, dim_);
 }
 
 double KktSystem::correctionStep(const double* b, const std::vector<double>& work, const std::vector<double>& res,

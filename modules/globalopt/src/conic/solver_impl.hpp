@@ -7,6 +7,7 @@
 #include "certificate.hpp"
 #include "cones.hpp"
 #include "equilibration.hpp"
+#include "float_bits.hpp"
 #include "kkt_system.hpp"
 #include "rotated_cone.hpp"
 #include "solver.hpp"
@@ -136,17 +137,6 @@ inline void addMtvAndMx(const SparseMatrix& M, const double* v, double* outT, co
     }
     sums();
 }
-
-/// Bit 63 of the result is set iff v is not finite (exponent all ones: ±inf or NaN): the exponent
-/// field plus one in its lowest bit carries into the sign bit only then. Integer operations, so
-/// that the loops below which OR it up over a vector vectorise.
-inline std::uint64_t nonFiniteBit(double v) {
-    constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL, kExponentOne = 0x0010000000000000ULL;
-    std::uint64_t bits;
-    std::memcpy(&bits, &v, sizeof bits);
-    return (bits & kExponent) + kExponentOne;
-}
-inline bool anyNonFinite(std::uint64_t orOfNonFiniteBits) { return orOfNonFiniteBits >> 63; }
 
 /// out ← v + a·u; false if an entry of out is not finite (one pass for the two). Written as the
 /// Eigen expression v + a·u it replaces, so that the compiler contracts it (or not) alike: with
