@@ -28,13 +28,6 @@ void mapRotatedRows(const std::vector<int>& starts, double* v) {
     }
 }
 
-SparseMatrix mapRotatedMatrix(const SparseMatrix& G, const std::vector<int>& starts) {
-    SparseMatrix out;
-    std::vector<char> role;
-    mapRotatedMatrix(G, starts, out, role);
-    return out;
-}
-
 void mapRotatedMatrix(const SparseMatrix& G, const std::vector<int>& starts, SparseMatrix& out,
                       std::vector<char>& role) {
     if (starts.empty()) {

@@ -19,9 +19,7 @@ void mapRotatedRows(const std::vector<int>& starts, double* v);
 
 /// out ← M G. The pattern of out depends only on the pattern of G (rows u and v of a block
 /// share the union of their patterns, zeros kept), so a later call with new values of G
-/// yields the same pattern.
-SparseMatrix mapRotatedMatrix(const SparseMatrix& G, const std::vector<int>& starts);
-/// The same into out (its storage reused); role is scratch.
+/// yields the same pattern. out's storage is reused; role is scratch.
 void mapRotatedMatrix(const SparseMatrix& G, const std::vector<int>& starts, SparseMatrix& out,
                       std::vector<char>& role);
 

@@ -188,9 +188,10 @@ void Solver::updateGValues(const Vector& values) {
     Impl& d = *impl_;
     requireUpdate("updateGValues: values has", values, d.prob.G.nonZeros());
     std::copy(values.data(), values.data() + values.size(), d.prob.G.valuePtr());
-    const SparseMatrix Gi = mapRotatedMatrix(d.prob.G, d.rotStarts);
-    CV_Assert(Gi.nonZeros() == d.G.nonZeros());
-    std::copy(Gi.valuePtr(), Gi.valuePtr() + Gi.nonZeros(), d.G.valuePtr());
+    // into G's own storage, as setup maps it (same pattern: no allocation, per B&B node)
+    const Eigen::Index nnz = d.G.nonZeros();
+    mapRotatedMatrix(d.prob.G, d.rotStarts, d.G, d.rowRole);
+    CV_Assert(d.G.nonZeros() == nnz);
     d.eq.scaleMatrix(d.G, d.eq.EG);  // the scaling stays that of setup
     d.kkt.refreshData();
     collectBounds(d.prob, d.bounds);
