@@ -24,9 +24,20 @@ endif()
 option(GLOBALOPT_BUILD_TESTS "Build the GoogleTest suite" ${_globalopt_extras})
 option(GLOBALOPT_BUILD_SAMPLES "Build samples/" ${_globalopt_extras})
 option(GLOBALOPT_BUILD_PYTHON "Build the Python extension (pybind11)" ON)
-option(GLOBALOPT_NATIVE "Compile for the build machine's CPU (-march=native)" ${_globalopt_extras})
+option(GLOBALOPT_NATIVE "Compile for the build machine's CPU (-march=native, without AVX-512)" ${_globalopt_extras})
 if(GLOBALOPT_NATIVE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     add_compile_options(-march=native)
+    # Without AVX-512 (AVX2 at most) where the CPU has it. Eigen uses 512-bit registers whenever
+    # AVX-512 is on, and a core that has been running other code (the caller: Python, Ipopt, another
+    # solver) runs its first 512-bit instructions slowly while it powers those units up again. Our
+    # solves are tens of microseconds, so they pay that every time: bench/socp.py (Python, peers in
+    # between) measured triangulation k = 10 at 0.155–0.185 ms with AVX-512 and 0.145–0.167 ms
+    # without (5 interleaved runs), the first solve after Clarabel 285–320 µs against 235 µs.
+    include(CheckCXXCompilerFlag)
+    check_cxx_compiler_flag(-mno-avx512f GLOBALOPT_HAVE_NO_AVX512)
+    if(GLOBALOPT_HAVE_NO_AVX512)
+        add_compile_options(-mno-avx512f)
+    endif()
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
