@@ -27,12 +27,13 @@ option(GLOBALOPT_BUILD_PYTHON "Build the Python extension (pybind11)" ON)
 option(GLOBALOPT_NATIVE "Compile for the build machine's CPU (-march=native, without AVX-512)" ${_globalopt_extras})
 if(GLOBALOPT_NATIVE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     add_compile_options(-march=native)
-    # Without AVX-512 (AVX2 at most) where the CPU has it. Eigen uses 512-bit registers whenever
-    # AVX-512 is on, and a core that has been running other code (the caller: Python, Ipopt, another
-    # solver) runs its first 512-bit instructions slowly while it powers those units up again. Our
-    # solves are tens of microseconds, so they pay that every time: bench/socp.py (Python, peers in
-    # between) measured triangulation k = 10 at 0.155–0.185 ms with AVX-512 and 0.145–0.167 ms
-    # without (5 interleaved runs), the first solve after Clarabel 285–320 µs against 235 µs.
+    # Without AVX-512 (AVX2 at most) where the CPU has it: Eigen uses 512-bit registers whenever
+    # AVX-512 is on, and our solves — tens of microseconds each, between the caller's code (Python,
+    # Ipopt, another solver) — ran markedly slower so. bench/socp.py (Python, the peers in between),
+    # 5 interleaved runs: triangulation k = 10 at 0.155–0.185 ms with AVX-512, 0.145–0.167 ms
+    # without; the first solve after three Clarabel solves 285–320 µs against 235 µs. (Consistent
+    # with the known warm-up of 512-bit units on a core coming from other code; not measured
+    # directly.)
     include(CheckCXXCompilerFlag)
     check_cxx_compiler_flag(-mno-avx512f GLOBALOPT_HAVE_NO_AVX512)
     if(GLOBALOPT_HAVE_NO_AVX512)
