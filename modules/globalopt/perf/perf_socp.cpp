@@ -22,28 +22,11 @@ double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v.empty() ? 0 : v[v.size() / 2];
 }
-/// Work between repeats like a Python caller's (interpreter, numpy): touches 1 MB in a random
-/// order and takes data-dependent branches, so that the next solve starts with cold caches and
-/// untrained predictors, as in bench/socp.py — where our solves take up to 1.4× their warm time.
-void coldJunk() {
-    static std::vector<unsigned> junk(1u << 18);
-    static unsigned state = 12345;
-    unsigned acc = 0;
-    for (int k = 0; k < 60000; ++k) {
-        state = state * 1664525u + 1013904223u;
-        unsigned& v = junk[state >> 14];
-        if ((state >> 7) & 1)
-            v += acc;
-        else
-            acc ^= v;
-    }
-    junk[0] += acc;
-}
 }  // namespace
 
 int main(int argc, char** argv) {
     int repeat = 50;
-    bool answers = false, setupOnly = false, cold = false;
+    bool answers = false, setupOnly = false;
     Settings settings;
     std::vector<std::string> files;
     for (int i = 1; i < argc; ++i) {
@@ -51,8 +34,6 @@ int main(int argc, char** argv) {
             repeat = std::max(1, std::atoi(argv[++i]));
         else if (!std::strcmp(argv[i], "--answers"))
             answers = true;
-        else if (!std::strcmp(argv[i], "--cold"))
-            cold = true;  // evict caches and retrain branch predictors between repeats (see coldJunk)
         else if (!std::strcmp(argv[i], "--setup-only"))
             setupOnly = true;  // construct the Solver only (for profiling the shape analysis)
         else if (!std::strcmp(argv[i], "--verbose") && i + 1 < argc)
@@ -71,8 +52,6 @@ int main(int argc, char** argv) {
         std::vector<double> setup, solve, kkt, scale;
         Info info;
         for (int r = 0; r < repeat; ++r) {
-            if (cold)
-                coldJunk();
             Solver s(p, settings);
             if (!setupOnly)
                 s.solve();
