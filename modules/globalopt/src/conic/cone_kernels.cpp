@@ -5,7 +5,7 @@
 #include <limits>
 #include <type_traits>
 
-#if defined(__AVX512F__) || (defined(__AVX2__) && defined(__FMA__))
+#if defined(__AVX2__) && defined(__FMA__)
 // GCC 12's intrinsics leave their unused vector operands as self-initialised variables, which its
 // -Wuninitialized reports once inlined (a false positive).
 #pragma GCC diagnostic push
@@ -23,10 +23,11 @@
 // reductions (a packet of unfused products, summed in order) and fuse only the scalar remainders;
 // unrolled for a known size, the compiler would fuse other products and change the bits.
 //
-// With AVX2 and FMA, the kernels with divisions and square roots take 4 cones at a time, or 8
-// with AVX-512, one per lane: their rows gathered into vectors, each lane doing exactly the scalar
-// sequence of IEEE operations (the arithmetic is written once, for T = double and for a lane
-// vector T), so a cone's bits do not depend on the path it took.
+// With AVX2 and FMA, the kernels with divisions and square roots take 4 cones at a time, one per
+// lane: their rows gathered into vectors, each lane doing exactly the scalar sequence of IEEE
+// operations (the arithmetic is written once, for T = double and for a lane vector T), so a cone's
+// bits do not depend on the path it took. (The 8-lane AVX-512 form went with AVX-512 itself,
+// which the build leaves off: CMakeLists.txt.)
 
 namespace cv {
 namespace globalopt {
@@ -38,8 +39,7 @@ double fmadd(double a, double b, double c) { return std::fma(a, b, c); }
 double root(double a) { return std::sqrt(a); }
 
 #if GLOBALOPT_SOC_LANES
-// Lane vectors of 4 (AVX2) and, with AVX-512, of 8 doubles: +, −, ×, ÷ are the compilers' vector
-// operators (exact per lane), the rest below. lmin and lmax are std::min and std::max lane by
+// Lane vectors of 4 doubles (AVX2): +, −, ×, ÷ are the compiler's vector operators (exact per lane), the rest below. lmin and lmax are std::min and std::max lane by
 // lane (NaN and signed zeros included).
 // (The vector types without the intrinsics' alignment and aliasing attributes, which template
 // arguments would drop.)
@@ -61,26 +61,6 @@ Lanes4 copySign(Lanes4 mag, Lanes4 sign) {
     const Lanes4 bit = _mm256_set1_pd(-0.0);
     return _mm256_or_pd(_mm256_andnot_pd(bit, mag), _mm256_and_pd(bit, sign));
 }
-#if defined(__AVX512F__)
-using Lanes8 = double __attribute__((vector_size(64)));
-using Mask8 = __mmask8;
-Lanes8 fmadd(Lanes8 a, Lanes8 b, Lanes8 c) { return _mm512_fmadd_pd(a, b, c); }
-Lanes8 root(Lanes8 a) { return _mm512_sqrt_pd(a); }
-Lanes8 lmin(Lanes8 a, Lanes8 b) { return _mm512_min_pd(b, a); }
-Lanes8 lmax(Lanes8 a, Lanes8 b) { return _mm512_max_pd(b, a); }
-template <int P>
-Mask8 cmp(Lanes8 a, Lanes8 b) { return _mm512_cmp_pd_mask(a, b, P); }
-Mask8 both(Mask8 a, Mask8 b) { return a & b; }
-Mask8 either(Mask8 a, Mask8 b) { return a | b; }
-bool all(Mask8 m) { return m == 0xff; }
-bool any(Mask8 m) { return m != 0; }
-Lanes8 select(Mask8 m, Lanes8 a, Lanes8 b) { return _mm512_mask_blend_pd(m, b, a); }
-Lanes8 copySign(Lanes8 mag, Lanes8 sign) {
-    const __m512i bit = _mm512_set1_epi64(std::numeric_limits<long long>::min());
-    return _mm512_castsi512_pd(_mm512_or_si512(_mm512_andnot_si512(bit, _mm512_castpd_si512(mag)),
-                                               _mm512_and_si512(bit, _mm512_castpd_si512(sign))));
-}
-#endif
 
 template <class V>
 constexpr int kWidth = sizeof(V) / sizeof(double);
@@ -107,20 +87,9 @@ struct LaneCones {
         }
     }
     static V gather(const double* base, const int* index) {
-#if defined(__AVX512F__)
-        if constexpr (kWidth<V> == 8)
-            return _mm512_i32gather_pd(_mm256_load_si256(reinterpret_cast<const __m256i*>(index)), base, 8);
-        else
-#endif
-            return _mm256_i32gather_pd(base, _mm_load_si128(reinterpret_cast<const __m128i*>(index)), 8);
+        return _mm256_i32gather_pd(base, _mm_load_si128(reinterpret_cast<const __m128i*>(index)), 8);
     }
     static void scatter(double* base, const int* index, V v) {
-#if defined(__AVX512F__)
-        if constexpr (kWidth<V> == 8) {
-            _mm512_i32scatter_pd(base, _mm256_load_si256(reinterpret_cast<const __m256i*>(index)), v, 8);
-            return;
-        }
-#endif
         for (int l = 0; l < kWidth<V>; ++l) base[index[l]] = v[l];
     }
     template <int D>
@@ -135,16 +104,11 @@ struct LaneCones {
     void storePerCone(double* x, V v) const { scatter(x, k, v); }
 };
 
-/// body(LaneCones) on the cones of the list, kWidth at a time: 8 while 8 remain (with AVX-512),
-/// then 4 while 3 remain. Returns the first cone left to the scalar code, or that of the first set
+/// body(LaneCones) on the cones of the list, 4 at a time while 3 remain. Returns the first cone left to the scalar code, or that of the first set
 /// where body returned false.
 template <class Body>
 int laneSets(const SocList& c, Body body) {
     int j = 0;
-#if defined(__AVX512F__)
-    for (; c.n - j >= 8; j += 8)
-        if (!body(LaneCones<Lanes8>(c, j))) return j;
-#endif
     for (; c.n - j >= 3; j += 4)
         if (!body(LaneCones<Lanes4>(c, j))) return j;
     return std::min(j, c.n);

@@ -12,7 +12,7 @@ namespace detail {
 
 /// Bit 63 of the result is set iff v is not finite (exponent all ones: ±inf or NaN): the exponent
 /// field plus one in its lowest bit carries into the sign bit only then. Integer operations, so
-/// that the loops below which OR it up over a vector vectorise.
+/// that a loop which ORs it up over a vector vectorises.
 inline std::uint64_t nonFiniteBit(double v) {
     constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL, kExponentOne = 0x0010000000000000ULL;
     std::uint64_t bits;

@@ -39,9 +39,9 @@ std::vector<int> arrowOrder(const Graph& pat, int n,
 /// degree on its elimination graph (bit masks), under the rules of stableOrder (a variable after
 /// one of its cone rows, an equality row after all of its variables), with the nodes adjacent to the
 /// shared block (or filled towards it) taken last; components one after another, the shared nodes
-/// at the end. Empty if the pattern does not qualify (the caller falls back to minimum degree).
-/// With `given`, those are the shared nodes (instead of the high-degree columns). The order goes
-/// to perm (overwritten either way); false if there is none.
+/// at the end, into perm. False if the pattern does not qualify (the caller falls back to minimum
+/// degree); perm is overwritten either way. With `given`, those are the shared nodes (instead of
+/// the high-degree columns).
 bool localArrowOrder(const Graph& pat, int n, int p, std::vector<char>& shared, std::vector<int>& perm,
                      OrderScratch& scratch, const std::vector<char>* given = nullptr);
 

@@ -16,7 +16,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <limits>
 #if defined(__x86_64__) || defined(__i386__)
 #include <x86intrin.h>
