@@ -33,7 +33,7 @@ void interiorPoint(globalopt_test::TestRng& rng, double* u, int d) {
 
 TEST(SocpConeSet, ManyConesGiveTheBitsOfOneConeAtATime) {
     globalopt_test::TestRng rng;
-    // 15 cones of size 4 and 14 of size 3 (sets of 8 and of 4 lanes, a padded set, a scalar
+    // 15 cones of size 4 and 14 of size 3 (full sets of 4 lanes, a padded set, a scalar
     // remainder), alternating like resection's, and one of size 5 (the generic code).
     std::vector<int> sizes;
     for (int k = 0; k < 29; ++k) sizes.push_back(k % 2 ? 3 : 4);
