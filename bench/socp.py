@@ -14,12 +14,18 @@ is seeded by the string "bench-socp-{shape}-{k}-{j}"; infeasible nodes (rare) ar
 (counted in the table) so that every timed instance has an optimum, which QOCO — it has no
 infeasibility detection — needs.
 
-How it is timed. Every solver's own clock, setup included, best of ``--repeat`` (3) one-shot
-solves per instance, then the median over the instances:
+How it is timed. Every solver's own clock, setup included. Per instance, the best of ``--repeat``
+(3) one-shot solves in a row, in each of ``--rounds`` (3) passes over all the classes, the
+solvers in the same order every time (Clarabel, ours, QOCO); then the median over the instances:
   ours      'time_setup' + 'time_total' (C++ timers: analysis + symbolic factorisation, solve);
   Clarabel  solution.solve_time (Clarabel's timer; it covers setup — presolve, equilibration,
             KKT init — and solve, as its print_timers() shows);
   QOCO      setup_time_sec + solve_time_sec.
+Why rounds: the machines this runs on have slow spells lasting seconds, which do not slow every
+solver alike (in one, a class's times rose by 35 % for us, 27 % for QOCO and 8 % for Clarabel),
+so that one pass measures partly the spell. An instance's time is its fastest round, for every
+solver the same way, and a spell has to cover all of an instance's rounds to count. Each round's
+ratio is printed under its class (and kept in the JSON); every round's answers are checked.
 Tolerances: every solver at its defaults — ours and Clarabel 1e-8, QOCO 1e-7 (looser: QOCO
 at 1e-8 often ends SOLVED_INACCURATE at 300 points, and the looser tolerance only makes the
 comparison harder for us). Rotated cones are given to the peers as SOCs by the exact map
@@ -37,8 +43,9 @@ numbers with update_c / update_h / update_g_values / update_bounds and solve the
 cold (warm_start=False) and, on a second Solver, warm (warm_start=True). Reported: median
 'time_total' (no setup: it is reused) and iterations both ways, per class and overall.
 
-Per-iteration time: ``ours_per_iter_median_s`` = median of time_total / iterations; the table
-ends with the ratio resection k = 300 : k = 6 (issue 2 asks ≤ 60).
+Per-iteration time: ``ours_per_iter_median_s`` = median of time_total / iterations (each
+instance's fastest round); the table ends with the ratio resection k = 300 : k = 6 (issue 2 asks
+≤ 60).
 """
 
 import argparse
@@ -94,28 +101,59 @@ def warm_pair(p, child):
     return [S.solve_child_on_parent(p, child, warm) for warm in (False, True)]
 
 
+def peer_once(solve, p):
+    r = solve(p)
+    return r, r["time"]
+
+
+def time_instance(p, args, cl=None, t_cl=None):
+    """One round of instance p: each solver's best of args.repeat, Clarabel's given if already run."""
+    if cl is None:
+        cl, t_cl = best_of(lambda: peer_once(S.solve_clarabel, p), args.repeat)
+    ours, t_ours = best_of(lambda: ours_once(p), args.repeat)
+    qo, t_qo = best_of(lambda: peer_once(S.solve_qoco, p), args.repeat)
+    d = rel_diff(ours["primal_objective"], cl["obj"]) \
+        if ours["status"] == "OPTIMAL" and cl["status"] == "OPTIMAL" else float("inf")
+    dq = rel_diff(qo["obj"], cl["obj"]) if qo["status"] in ("OPTIMAL", "ALMOST_OPTIMAL") else float("inf")
+    return dict(name=p["name"], ours_status=ours["status"], ours_t=t_ours,
+                ours_it=ours["iterations"], ours_per_it=ours["time_total"] / max(1, ours["iterations"]),
+                cl_t=t_cl, cl_it=cl["iterations"], qo_t=t_qo, qo_it=qo["iterations"],
+                qo_status=qo["status"], diff=d, qdiff=dq, rounds=[(t_ours, t_cl, t_qo)])
+
+
+def retime(row, p, args):
+    """Another round of an instance: each solver keeps its fastest round; the checks keep the worst."""
+    again = time_instance(p, args)
+    row["rounds"] += again["rounds"]
+    for t, per in (("ours_t", "ours_per_it"), ("cl_t", None), ("qo_t", None)):
+        if again[t] < row[t]:
+            row[t] = again[t]
+            if per:
+                row[per] = again[per]
+    if again["ours_status"] != "OPTIMAL":
+        row["ours_status"] = again["ours_status"]
+    if again["qo_status"] == "ALMOST_OPTIMAL":
+        row["qo_status"] = again["qo_status"]
+    row["diff"] = max(row["diff"], again["diff"])
+    row["qdiff"] = max(row["qdiff"], again["qdiff"])
+
+
 def run_class(shape, k, args):
-    rows = []
+    rows, problems = [], []
     skipped = 0
     j = 0
     warm_rows = []
     while len(rows) < args.instances:
         p = make(shape, k, j, args.norm, args.relaxation)
         j += 1
-        cl, t_cl = best_of(lambda: (lambda r: (r, r["time"]))(S.solve_clarabel(p)), args.repeat)
+        cl, t_cl = best_of(lambda: peer_once(S.solve_clarabel, p), args.repeat)
         if cl["status"] != "OPTIMAL":
             skipped += 1
             if skipped > 5 * args.instances:
                 raise RuntimeError(f"{shape} k={k}: too many non-optimal nodes")
             continue
-        ours, t_ours = best_of(lambda: ours_once(p), args.repeat)
-        qo, t_qo = best_of(lambda: (lambda r: (r, r["time"]))(S.solve_qoco(p)), args.repeat)
-        d = rel_diff(ours["primal_objective"], cl["obj"]) if ours["status"] == "OPTIMAL" else float("inf")
-        dq = rel_diff(qo["obj"], cl["obj"]) if qo["status"] in ("OPTIMAL", "ALMOST_OPTIMAL") else float("inf")
-        rows.append(dict(name=p["name"], ours_status=ours["status"], ours_t=t_ours,
-                         ours_it=ours["iterations"], ours_per_it=ours["time_total"] / max(1, ours["iterations"]),
-                         cl_t=t_cl, cl_it=cl["iterations"], qo_t=t_qo, qo_it=qo["iterations"],
-                         qo_status=qo["status"], diff=d, qdiff=dq))
+        rows.append(time_instance(p, args, cl, t_cl))
+        problems.append(p)
         if args.warm:
             child = S.child_node(p, upper=bool(j % 2))
             cold, warm = warm_pair(p, child)
@@ -126,6 +164,11 @@ def run_class(shape, k, args):
             warm_rows.append(dict(cold_t=cold["time_total"], warm_t=warm["time_total"],
                                   cold_it=cold["iterations"], warm_it=warm["iterations"], agree=ok,
                                   status=ref["status"]))
+    return dict(shape=shape, k=k, rows=rows, problems=problems, skipped=skipped, warm_rows=warm_rows)
+
+
+def summarise(run):
+    shape, k, rows, skipped, warm_rows = run["shape"], run["k"], run["rows"], run["skipped"], run["warm_rows"]
     agree = [r["ours_status"] == "OPTIMAL" and r["diff"] <= REL for r in rows]
     ours_med = median([r["ours_t"] for r in rows])
     cl_med = median([r["cl_t"] for r in rows])
@@ -140,6 +183,9 @@ def run_class(shape, k, args):
         "all_agree": bool(all(agree)),
         "ours_per_iter_median_s": median([r["ours_per_it"] for r in rows]),
     }
+    per_round = [median([r["rounds"][i][1] for r in rows]) / median([r["rounds"][i][0] for r in rows])
+                 for i in range(len(rows[0]["rounds"]))]
+    cls["ratio_clarabel_per_round"] = per_round
     extra = dict(skipped=skipped, qoco_iters_median=median([r["qo_it"] for r in rows]),
                  qoco_disagree=sum(1 for r in rows if not r["qdiff"] <= REL),
                  qoco_inaccurate=sum(1 for r in rows if r["qo_status"] == "ALMOST_OPTIMAL"),
@@ -167,6 +213,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--instances", type=int, default=20)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--norm", default="L2_L2", choices=S.NORMS)
     ap.add_argument("--relaxation", default="envelope", choices=S.RELAXATIONS)
     ap.add_argument("--no-warm", dest="warm", action="store_false")
@@ -180,18 +227,26 @@ def main():
         classes = [c for c in CLASSES if c in want]
 
     t0 = time.time()
-    results, extras, warms = [], [], []
+    runs = []
     for shape, k in classes:
-        cls, extra, warm = run_class(shape, k, args)
+        runs.append(run_class(shape, k, args))
+        print(f"  {shape} k={k}: done ({time.time() - t0:.0f} s)", file=sys.stderr, flush=True)
+    for rnd in range(2, args.rounds + 1):
+        for run in runs:
+            for row, p in zip(run["rows"], run["problems"]):
+                retime(row, p, args)
+        print(f"  round {rnd}: done ({time.time() - t0:.0f} s)", file=sys.stderr, flush=True)
+    results, extras, warms = [], [], []
+    for run in runs:
+        cls, extra, warm = summarise(run)
         results.append(cls)
         extras.append(extra)
         if warm:
             warms.append(warm)
-        print(f"  {shape} k={k}: done ({time.time() - t0:.0f} s)", file=sys.stderr, flush=True)
 
     # ----- table -----
     print(f"\nSOCP benchmark — node relaxations ({args.norm}, {args.relaxation}), "
-          f"median of per-instance best-of-{args.repeat}, solver clocks with setup, ms")
+          f"per instance the fastest of {args.rounds} rounds of best-of-{args.repeat}, solver clocks with setup, ms")
     hdr = (f"{'shape':13s} {'k':>4s} {'n':>3s} {'ours':>8s} {'clarabel':>8s} {'qoco':>8s} "
            f"{'×clar':>6s} {'×qoco':>6s} {'it':>4s} {'it_cl':>5s} {'it_qo':>5s} {'µs/it':>7s} "
            f"{'maxdiff':>8s} {'agree':>5s} {'skip':>4s}")
@@ -203,6 +258,8 @@ def main():
               f"{c['ratio_qoco']:6.2f} {c['ours_iters_median']:4.0f} {c['clarabel_iters_median']:5.0f} "
               f"{e['qoco_iters_median']:5.0f} {1e6 * c['ours_per_iter_median_s']:7.1f} "
               f"{c['max_rel_obj_diff']:8.1e} {str(c['all_agree']):>5s} {e['skipped']:4d}")
+        if len(c["ratio_clarabel_per_round"]) > 1:
+            print("    ×clar of each round alone: " + " ".join(f"{x:.2f}" for x in c["ratio_clarabel_per_round"]))
         for b in e["bad"]:
             print(f"    disagrees: {b}")
         if e["qoco_disagree"]:
@@ -247,7 +304,7 @@ def main():
     out = pathlib.Path(args.out) if args.out else \
         pathlib.Path(os.environ.get("GLOBALOPT_BENCH_DIR", ROOT / "build/bench")) / "socp.json"
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"classes": results, "warm": warm_out}, indent=2) + "\n")
+    out.write_text(json.dumps({"timing": {"repeat": args.repeat, "rounds": args.rounds}, "classes": results, "warm": warm_out}, indent=2) + "\n")
     print(f"wrote {out}")
     return 0
 
