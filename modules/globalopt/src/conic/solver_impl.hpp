@@ -201,6 +201,9 @@ struct Solver::Impl {
     /// The bound after one Newton correction of the dual residual (Aᵀδy + Gᵀδz = −r_x/τ with the
     /// last factorisation): the weak-duality charge Σ|r_j|·|x_j| then drops to rounding level.
     double polishedDualBound();
+    /// The reported bound: the iterate's, and the polished one unless the iterate's is already
+    /// within the gap tolerances of the primal objective (status OPTIMAL).
+    double certifiedBound(Status status);
     /// Solves for the direction given the right-hand sides; fills dx, dy, dz, ds, dtau, dkappa.
     void direction(double dScale, const Vector& dsTarget, double dkappaTarget);
     /// The two halves of direction(): its right-hand side (into out; t1, t2 hold λ \ d_s, W(λ \ d_s)),

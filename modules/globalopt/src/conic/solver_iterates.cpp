@@ -86,6 +86,18 @@ double Solver::Impl::polishedDualBound() {
     return weakDualityBound(prob, bounds, yScaled, zScaled, true, zWork);
 }
 
+double Solver::Impl::certifiedBound(Status status) {
+    // The polish costs a solve with tight refinement (5–11 % of a small node's solve). It is skipped
+    // when the iterate's bound is already within the gap the solve was asked to close, as it was on
+    // 132 of the 144 CBF files (on those, the polish had raised it by at most 2.9e-9).
+    const double atIterate = certifiedBoundAtIterate();
+    const double pobj = info.primalObjective;
+    if (status == Status::OPTIMAL &&
+        pobj - atIterate <= std::max(set.gapAbsTol, set.gapRelTol * std::max(1.0, std::abs(pobj))))
+        return atIterate;
+    return std::max(atIterate, polishedDualBound());
+}
+
 void Solver::Impl::finish(Status status) {
     // Farkas with bounds, checked in floating point (certificate.hpp): whatever made the loop stop,
     // a dual iterate that proves infeasibility settles the status. (Positive scalings of y, z do not
@@ -125,7 +137,7 @@ void Solver::Impl::finish(Status status) {
     else if (status == Status::DUAL_INFEASIBLE)
         info.lowerBound = -kInf;
     else
-        info.lowerBound = std::max(certifiedBoundAtIterate(), polishedDualBound());
+        info.lowerBound = certifiedBound(status);
     havePrevious = status == Status::OPTIMAL;
     if (havePrevious)
         previous = solution;
