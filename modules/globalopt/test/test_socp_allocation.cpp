@@ -5,6 +5,7 @@
 #include "socp_known_problems.hpp"
 
 #include <cstddef>
+#include <thread>
 
 namespace {
 long g_mallocs = 0;
@@ -44,28 +45,32 @@ TEST(Globalopt_Socp, AllocatesNothingPerIteration) {
 
 // ~Solver keeps its buffers for the next Solver on the thread: the setup of a second Solver of the
 // same shape allocates a fraction of the first's (what is left: the cone set and bounds, built as
-// new objects, the mapped G and the orders' scratch).
+// new objects, the mapped G and the orders' scratch). On a new thread, whose kept buffers start
+// empty: on this one they are whatever the tests before left (run in one process, the first setup
+// then found some of its buffers already large enough).
 TEST(Globalopt_Socp, SecondSolverOfAShapeReusesTheBuffers) {
     TestRng rng;
     const KnownProblem a = leastSquares(randomMatrix(rng, 40, 6), randomVector(rng, 40), true);
     const KnownProblem b = leastSquares(randomMatrix(rng, 40, 6), randomVector(rng, 40), true);
     const KnownProblem other = leastSquares(randomMatrix(rng, 15, 3), randomVector(rng, 15), true);
     long first = 0, second = 0;
-    {
-        Solver warmUp(other.problem);  // whatever was kept before: now a Solver of another shape
-    }
-    {
-        const long before = g_mallocs;
-        Solver solver(a.problem);
-        first = g_mallocs - before;
-        solver.solve();
-    }
-    {
-        const long before = g_mallocs;
-        Solver solver(b.problem);
-        second = g_mallocs - before;
-        solver.solve();
-    }
+    std::thread([&]() {
+        {
+            Solver warmUp(other.problem);  // kept now: a Solver of another shape
+        }
+        {
+            const long before = g_mallocs;
+            Solver solver(a.problem);
+            first = g_mallocs - before;
+            solver.solve();
+        }
+        {
+            const long before = g_mallocs;
+            Solver solver(b.problem);
+            second = g_mallocs - before;
+            solver.solve();
+        }
+    }).join();  // this thread only waits meanwhile: the count is the new thread's
     EXPECT_GE(first, 60) << "the first setup should allocate its buffers";
     EXPECT_LE(second, first / 2) << "the second Solver of the same shape did not reuse the first's buffers";
 }
