@@ -69,7 +69,7 @@ struct Info {
     /// infeasibility is certified.
     double lowerBound = -std::numeric_limits<double>::infinity();
     bool infeasibilityCertified = false;  ///< the Farkas certificate was checked, with bounds
-    double timeSetup = 0;        ///< s: ordering, symbolic factorisation, workspaces
+    double timeSetup = 0;        ///< s: data checks, ordering, symbolic factorisation, workspaces
     double timeInit = 0;         ///< s: initial point
     double timeKkt = 0;          ///< s: KKT assembly, numeric factorisation and solves
     double timeScaling = 0;      ///< s: NT scaling and step lengths

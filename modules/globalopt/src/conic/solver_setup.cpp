@@ -101,11 +101,12 @@ void Solver::Impl::toInternal(const Solution& in) {
 // Initial point of ECOS: s from min ½‖s‖² s.t. Ax = b, Gx + s = h, z from min ½‖z‖² s.t.
 // Aᵀy + Gᵀz + c = 0 (both one solve with W = I), each shifted into the cone interior.
 Solver::Solver(const Problem& problem, const Settings& settings) {
+    // timeSetup is all the constructor does, the checks of the data included
+    const auto t0 = Clock::now();
     problem.validate();
     std::string why;
     if (!settings.isValid(&why))
         CV_Error(cv::Error::StsBadArg, "conic::Settings: " + why);
-    const auto t0 = Clock::now();
     std::unique_ptr<Impl>* spare = spareImpl();
     if (spare && *spare) {
         // The last destroyed Solver's state: setupInternal sets every buffer and value a solve reads
