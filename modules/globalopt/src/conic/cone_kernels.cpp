@@ -39,8 +39,9 @@ double fmadd(double a, double b, double c) { return std::fma(a, b, c); }
 double root(double a) { return std::sqrt(a); }
 
 #if GLOBALOPT_SOC_LANES
-// Lane vectors of 4 doubles (AVX2): +, −, ×, ÷ are the compiler's vector operators (exact per lane), the rest below. lmin and lmax are std::min and std::max lane by
-// lane (NaN and signed zeros included).
+// Lane vectors of 4 doubles (AVX2): +, −, ×, ÷ are the compiler's vector operators (exact per
+// lane), the rest below. lmin and lmax are std::min and std::max lane by lane (NaN and signed
+// zeros included).
 // (The vector types without the intrinsics' alignment and aliasing attributes, which template
 // arguments would drop.)
 using Lanes4 = double __attribute__((vector_size(32)));
@@ -104,8 +105,8 @@ struct LaneCones {
     void storePerCone(double* x, V v) const { scatter(x, k, v); }
 };
 
-/// body(LaneCones) on the cones of the list, 4 at a time while 3 remain. Returns the first cone left to the scalar code, or that of the first set
-/// where body returned false.
+/// body(LaneCones) on the cones of the list, 4 at a time while 3 remain. Returns the first cone
+/// left to the scalar code, or that of the first set where body returned false.
 template <class Body>
 int laneSets(const SocList& c, Body body) {
     int j = 0;

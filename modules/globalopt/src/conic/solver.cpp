@@ -83,13 +83,9 @@ Status Solver::solve() {
                 status = Status::NUMERICAL_ERROR;
                 break;
             }
-            // Clarabel's test (Settings::gapAbsTol); sᵀz/τ² is reported, not tested: with the
-            // residuals within feasTol it is the objective gap up to their terms.
-            const double gapAbs = std::abs(info.primalObjective - info.dualObjective);
-            const bool gapOk =
-                gapAbs <= st.gapAbsTol ||
-                gapAbs <= st.gapRelTol * std::max(1.0, std::min(std::abs(info.primalObjective),
-                                                                std::abs(info.dualObjective)));
+            // sᵀz/τ² is reported, not tested: with the residuals within feasTol it is the objective
+            // gap up to their terms.
+            const bool gapOk = gapWithinTolerance(st, info.primalObjective, info.dualObjective);
             if (info.primalResidual <= st.feasTol && info.dualResidual <= st.feasTol && gapOk &&
                 d.kappa <= d.tau) {
                 status = Status::OPTIMAL;

@@ -154,6 +154,13 @@ double infNorm(const Eigen::MatrixBase<Derived>& v) {  // expression in, no temp
     return v.size() ? v.template lpNorm<Eigen::Infinity>() : 0.0;
 }
 
+/// The gap test of termination (Clarabel's; Settings::gapAbsTol): |a − b| within gapAbsTol, or
+/// within gapRelTol of max(1, min(|a|, |b|)).
+inline bool gapWithinTolerance(const Settings& st, double a, double b) {
+    const double gap = std::abs(a - b);
+    return gap <= st.gapAbsTol || gap <= st.gapRelTol * std::max(1.0, std::min(std::abs(a), std::abs(b)));
+}
+
 }  // namespace detail
 
 struct Solver::Impl {
@@ -201,8 +208,8 @@ struct Solver::Impl {
     /// The bound after one Newton correction of the dual residual (Aᵀδy + Gᵀδz = −r_x/τ with the
     /// last factorisation): the weak-duality charge Σ|r_j|·|x_j| then drops to rounding level.
     double polishedDualBound();
-    /// The reported bound: the iterate's, and the polished one unless the iterate's is already
-    /// within the gap tolerances of the primal objective (status OPTIMAL).
+    /// The reported bound: the iterate's, and the polished one unless the iterate's already passes
+    /// the gap test against the primal objective (status OPTIMAL).
     double certifiedBound(Status status);
     /// Solves for the direction given the right-hand sides; fills dx, dy, dz, ds, dtau, dkappa.
     void direction(double dScale, const Vector& dsTarget, double dkappaTarget);

@@ -13,6 +13,8 @@ namespace conic {
 
 using namespace detail;
 
+// Initial point of ECOS: s from min ½‖s‖² s.t. Ax = b, Gx + s = h, z from min ½‖z‖² s.t.
+// Aᵀy + Gᵀz + c = 0 (both one solve with W = I), each shifted into the cone interior.
 void Solver::Impl::initialPoint(Info& info) {
     rhs.setZero();
     rhs.segment(n, p) = bI;
@@ -91,9 +93,7 @@ double Solver::Impl::certifiedBound(Status status) {
     // when the iterate's bound is already within the gap the solve was asked to close, as it was on
     // 132 of the 144 CBF files (on those, the polish had raised it by at most 2.9e-9).
     const double atIterate = certifiedBoundAtIterate();
-    const double pobj = info.primalObjective;
-    if (status == Status::OPTIMAL &&
-        pobj - atIterate <= std::max(set.gapAbsTol, set.gapRelTol * std::max(1.0, std::abs(pobj))))
+    if (status == Status::OPTIMAL && gapWithinTolerance(set, info.primalObjective, atIterate))
         return atIterate;
     return std::max(atIterate, polishedDualBound());
 }

@@ -98,8 +98,6 @@ void Solver::Impl::toInternal(const Solution& in) {
     y = eq.sigma * in.y.cwiseQuotient(eq.EA);
 }
 
-// Initial point of ECOS: s from min ½‖s‖² s.t. Ax = b, Gx + s = h, z from min ½‖z‖² s.t.
-// Aᵀy + Gᵀz + c = 0 (both one solve with W = I), each shifted into the cone interior.
 Solver::Solver(const Problem& problem, const Settings& settings) {
     // timeSetup is all the constructor does, the checks of the data included
     const auto t0 = Clock::now();
