@@ -107,7 +107,8 @@ def peer_once(solve, p):
 
 
 def time_instance(p, args, cl=None, t_cl=None):
-    """One round of instance p: each solver's best of args.repeat, Clarabel's given if already run."""
+    """One round of instance p: each solver's best of args.repeat, Clarabel's given if already run.
+    The row's times are kept per round (``rounds``); summarise takes each solver's fastest."""
     if cl is None:
         cl, t_cl = best_of(lambda: peer_once(S.solve_clarabel, p), args.repeat)
     ours, t_ours = best_of(lambda: ours_once(p), args.repeat)
@@ -115,27 +116,27 @@ def time_instance(p, args, cl=None, t_cl=None):
     d = rel_diff(ours["primal_objective"], cl["obj"]) \
         if ours["status"] == "OPTIMAL" and cl["status"] == "OPTIMAL" else float("inf")
     dq = rel_diff(qo["obj"], cl["obj"]) if qo["status"] in ("OPTIMAL", "ALMOST_OPTIMAL") else float("inf")
-    return dict(name=p["name"], ours_status=ours["status"], ours_t=t_ours,
-                ours_it=ours["iterations"], ours_per_it=ours["time_total"] / max(1, ours["iterations"]),
-                cl_t=t_cl, cl_it=cl["iterations"], qo_t=t_qo, qo_it=qo["iterations"],
-                qo_status=qo["status"], diff=d, qdiff=dq, rounds=[(t_ours, t_cl, t_qo)])
+    per_it = ours["time_total"] / max(1, ours["iterations"])
+    return dict(name=p["name"], ours_status=ours["status"], ours_it=ours["iterations"],
+                cl_it=cl["iterations"], qo_it=qo["iterations"], qo_status=qo["status"], diff=d, qdiff=dq,
+                rounds=[dict(ours=t_ours, cl=t_cl, qo=t_qo, ours_per_it=per_it)])
 
 
 def retime(row, p, args):
-    """Another round of an instance: each solver keeps its fastest round; the checks keep the worst."""
+    """Another round of an instance: its times join the row's rounds; the checks keep the worst."""
     again = time_instance(p, args)
     row["rounds"] += again["rounds"]
-    for t, per in (("ours_t", "ours_per_it"), ("cl_t", None), ("qo_t", None)):
-        if again[t] < row[t]:
-            row[t] = again[t]
-            if per:
-                row[per] = again[per]
     if again["ours_status"] != "OPTIMAL":
         row["ours_status"] = again["ours_status"]
     if again["qo_status"] == "ALMOST_OPTIMAL":
         row["qo_status"] = again["qo_status"]
     row["diff"] = max(row["diff"], again["diff"])
     row["qdiff"] = max(row["qdiff"], again["qdiff"])
+
+
+def fastest(row, solver):
+    """The row's fastest round for a solver (ours: with its time per iteration)."""
+    return min(row["rounds"], key=lambda r: r[solver])
 
 
 def run_class(shape, k, args):
@@ -170,9 +171,9 @@ def run_class(shape, k, args):
 def summarise(run):
     shape, k, rows, skipped, warm_rows = run["shape"], run["k"], run["rows"], run["skipped"], run["warm_rows"]
     agree = [r["ours_status"] == "OPTIMAL" and r["diff"] <= REL for r in rows]
-    ours_med = median([r["ours_t"] for r in rows])
-    cl_med = median([r["cl_t"] for r in rows])
-    qo_med = median([r["qo_t"] for r in rows])
+    ours_med = median([fastest(r, "ours")["ours"] for r in rows])
+    cl_med = median([fastest(r, "cl")["cl"] for r in rows])
+    qo_med = median([fastest(r, "qo")["qo"] for r in rows])
     cls = {
         "shape": shape, "k": k, "instances": len(rows),
         "ours_median_s": ours_med, "clarabel_median_s": cl_med, "qoco_median_s": qo_med,
@@ -181,11 +182,11 @@ def summarise(run):
         "clarabel_iters_median": median([r["cl_it"] for r in rows]),
         "max_rel_obj_diff": float(max(r["diff"] for r in rows)),
         "all_agree": bool(all(agree)),
-        "ours_per_iter_median_s": median([r["ours_per_it"] for r in rows]),
+        "ours_per_iter_median_s": median([fastest(r, "ours")["ours_per_it"] for r in rows]),
+        "ratio_clarabel_per_round": [median([r["rounds"][i]["cl"] for r in rows]) /
+                                     median([r["rounds"][i]["ours"] for r in rows])
+                                     for i in range(len(rows[0]["rounds"]))],
     }
-    per_round = [median([r["rounds"][i][1] for r in rows]) / median([r["rounds"][i][0] for r in rows])
-                 for i in range(len(rows[0]["rounds"]))]
-    cls["ratio_clarabel_per_round"] = per_round
     extra = dict(skipped=skipped, qoco_iters_median=median([r["qo_it"] for r in rows]),
                  qoco_disagree=sum(1 for r in rows if not r["qdiff"] <= REL),
                  qoco_inaccurate=sum(1 for r in rows if r["qo_status"] == "ALMOST_OPTIMAL"),
