@@ -111,6 +111,15 @@ def test_settings_are_applied():
         conic.solve(*soc_projection_problem(), feas_tol=-1.0)
 
 
+def test_phase_times_only_with_time_phases():
+    plain = conic.solve(*soc_projection_problem())
+    timed = conic.solve(*soc_projection_problem(), time_phases=True)
+    assert plain["time_kkt"] == 0 and plain["time_scaling"] == 0 and plain["time_total"] > 0
+    assert timed["time_kkt"] > 0 and timed["time_scaling"] > 0
+    assert timed["time_kkt"] + timed["time_scaling"] <= timed["time_total"]
+    assert timed["iterations"] == plain["iterations"]
+
+
 @pytest.mark.parametrize("spoil, name", [
     (lambda a: a.__setitem__(4, a[4][:2]), "h"),
     (lambda a: a.__setitem__(4, np.array([0.0, np.nan, 0.0])), "h"),

@@ -104,6 +104,7 @@ void bindSettings(py::module_& m) {
         .def_readwrite("equilibrate", &conic::Settings::equilibrate)
         .def_readwrite("early_exit_bound", &conic::Settings::earlyExitBound)
         .def_readwrite("verbose", &conic::Settings::verbose)
+        .def_readwrite("time_phases", &conic::Settings::timePhases)
         .def("_why_invalid", [](const conic::Settings& s) {
             std::string why;
             s.isValid(&why);

@@ -1,8 +1,10 @@
 // Micro-benchmark of the conic solver on CBF files: per file, the median over repeats of the
 // setup (shape analysis) and solve times, and of the solve's phases. Usage:
-//     perf_socp [--repeat N] [--answers] file.cbf ...
+//     perf_socp [--repeat N] [--answers] [--phases] file.cbf ...
 // --answers adds a line per file with what the solver computed (factor size, work, objectives and
 // certified bound to full precision), to check that a faster solver still gives the same answers.
+// --phases measures the kkt and scaling columns (Settings::timePhases, whose clock reads the solve
+// times then include); without it they are 0.
 // bench/socp.py is the benchmark against other solvers; this is for profiling the solver alone
 // (e.g. under `perf record`), without Python in the samples.
 #include "conic/cbf.hpp"
@@ -34,6 +36,8 @@ int main(int argc, char** argv) {
             repeat = std::max(1, std::atoi(argv[++i]));
         else if (!std::strcmp(argv[i], "--answers"))
             answers = true;
+        else if (!std::strcmp(argv[i], "--phases"))
+            settings.timePhases = true;
         else if (!std::strcmp(argv[i], "--setup-only"))
             setupOnly = true;  // construct the Solver only (for profiling the shape analysis)
         else if (!std::strcmp(argv[i], "--verbose") && i + 1 < argc)
@@ -42,7 +46,7 @@ int main(int argc, char** argv) {
             files.push_back(argv[i]);
     }
     if (files.empty()) {
-        std::fprintf(stderr, "usage: perf_socp [--repeat N] [--answers] [--verbose LEVEL] [--setup-only] file.cbf ...\n");
+        std::fprintf(stderr, "usage: perf_socp [--repeat N] [--answers] [--phases] [--verbose LEVEL] [--setup-only] file.cbf ...\n");
         return 2;
     }
     std::printf("%-40s %5s %5s %9s %9s %9s %9s %9s\n", "file", "dim", "iter", "setup_us", "solve_us",

@@ -127,6 +127,30 @@ TEST(Globalopt_Socp, ConvenienceSolveMatchesSolver) {
     EXPECT_FALSE(info.brief().empty());
 }
 
+// The phase times are measured only with Settings::timePhases, and then they are parts of the solve
+// (KKT and scaling are disjoint phases of the iterations); the switch changes no answer.
+TEST(Globalopt_Socp, PhaseTimesOnlyWhenAskedAndWithinTheSolve) {
+    TestRng rng;
+    const KnownProblem kp = separableMixed(rng);
+    Settings timed;
+    timed.timePhases = true;
+    Solver plain(kp.problem), phased(kp.problem, timed);
+    ASSERT_EQ(plain.solve(), Status::OPTIMAL) << plain.info().brief();
+    ASSERT_EQ(phased.solve(), Status::OPTIMAL) << phased.info().brief();
+    const Info& a = plain.info();
+    const Info& b = phased.info();
+    EXPECT_EQ(a.timeKkt, 0);
+    EXPECT_EQ(a.timeScaling, 0);
+    EXPECT_GT(a.timeSetup, 0);
+    EXPECT_GT(a.timeTotal, 0);
+    EXPECT_GT(b.timeKkt, 0);
+    EXPECT_GT(b.timeScaling, 0);
+    EXPECT_LE(b.timeKkt + b.timeScaling, b.timeTotal);
+    EXPECT_EQ(a.iterations, b.iterations);
+    EXPECT_EQ(a.primalObjective, b.primalObjective);
+    EXPECT_EQ(a.lowerBound, b.lowerBound);
+}
+
 // A Solver takes over the buffers of the last one destroyed on its thread: its answers must be those
 // of a Solver with fresh buffers, bit for bit, whatever shape the last one had.
 TEST(Globalopt_Socp, ReusedBuffersGiveTheBitsOfFreshOnes) {

@@ -30,7 +30,10 @@ Status Solver::solve() {
     info.factorNonzeros = nnzL;
 
     const auto tStart = Clock::now();
-    const std::uint64_t tick0 = phaseTicks();
+    // The phase clock, read only when the phases are measured (Settings::timePhases): else every
+    // tick is 0, and so are the phase times.
+    auto tick = [timed = st.timePhases]() -> std::uint64_t { return timed ? phaseTicks() : 0; };
+    const std::uint64_t tick0 = tick();
     std::uint64_t ticksScaling = 0, ticksKkt = 0;  // the phases, in phaseTicks()
     const long factor0 = d.kkt.factorizations(), solve0 = d.kkt.triangularSolves();
     const double nu = d.cones.degree();
@@ -121,12 +124,12 @@ Status Solver::solve() {
             }
 
             // --- scaling and factorisation
-            const std::uint64_t t0 = phaseTicks();
+            const std::uint64_t t0 = tick();
             if (!d.cones.updateScaling(d.s.data(), d.z.data())) {
                 status = Status::NUMERICAL_ERROR;
                 break;
             }
-            const std::uint64_t t1 = phaseTicks();
+            const std::uint64_t t1 = tick();
             ticksScaling += t1 - t0;
             // --- affine (predictor) step: d_s = λ∘λ, d_κ = τκ; its system is solved with sol1's
             // in one pass over the factor
@@ -142,11 +145,11 @@ Status Solver::solve() {
                     std::printf("     backtrack %.3f of the last step\n", 0.5 * lastStep);
                 lastStep *= 0.5;
                 ++backtracks;
-                ticksKkt += phaseTicks() - t1;
+                ticksKkt += tick() - t1;
                 continue;
             }
             d.directionFinish(1.0, d.tau * d.kappa, true);
-            const std::uint64_t t2 = phaseTicks();
+            const std::uint64_t t2 = tick();
             ticksKkt += t2 - t1;
             const double alphaAff = d.stepLength(1.0);
             // Mehrotra's centring σ = (μ_aff/μ)^2; in the embedding the affine direction has
@@ -164,10 +167,10 @@ Status Solver::solve() {
             // − σμe: the identity's zeros would subtract σμ·0 = +0 (σμ > 0), which changes nothing
             d.cones.shift(d.dsCorr.data(), -(sigma * mu));
             const double dkappaTarget = d.tau * d.kappa + d.dkappa * d.dtau - sigma * mu;
-            const std::uint64_t t3 = phaseTicks();
+            const std::uint64_t t3 = tick();
             ticksScaling += t3 - t2;
             d.direction(1 - sigma, d.dsCorr, dkappaTarget);
-            const std::uint64_t t4 = phaseTicks();
+            const std::uint64_t t4 = tick();
             ticksKkt += t4 - t3;
 
             // --- step length and update
@@ -187,7 +190,7 @@ Status Solver::solve() {
                 }
                 a *= 0.5;
             }
-            ticksScaling += phaseTicks() - t4;
+            ticksScaling += tick() - t4;
             if (st.verbose > 1)
                 std::printf("     alpha_aff %.3f sigma %.3f alpha %.3f (step %.3f)\n", alphaAff, sigma, a,
                             alpha);
@@ -232,7 +235,7 @@ Status Solver::solve() {
     info.factorizations = static_cast<int>(d.kkt.factorizations() - factor0);
     info.triangularSolves = static_cast<int>(d.kkt.triangularSolves() - solve0);
     const auto tEnd = Clock::now();
-    const std::uint64_t tickEnd = phaseTicks();
+    const std::uint64_t tickEnd = tick();
     info.timeTotal = seconds(tStart, tEnd);
     const double perTick = tickEnd > tick0 ? info.timeTotal / static_cast<double>(tickEnd - tick0) : 0.0;
     info.timeScaling = perTick * static_cast<double>(ticksScaling);

@@ -49,6 +49,11 @@ struct Settings {
     /// exceeds this value. +inf disables it.
     double earlyExitBound = std::numeric_limits<double>::infinity();
     int verbose = 0;             ///< 1: one line per iteration to stdout; 2: also factorisations and steps
+    /// Measure the phases of the iterations (Info::timeKkt, Info::timeScaling; 0 when off). Off by
+    /// default, as Ipopt's timing_statistics is: the phase clock is read six times an iteration,
+    /// which measured 4–5 % of a two-view triangulation's solve (and under 0.5 % from ten views
+    /// on). Info's other times are always measured.
+    bool timePhases = false;
 
     /// False, with the reason in *why, if a setting is out of range (negative tolerance, …).
     bool isValid(std::string* why = nullptr) const;
@@ -71,8 +76,8 @@ struct Info {
     bool infeasibilityCertified = false;  ///< the Farkas certificate was checked, with bounds
     double timeSetup = 0;        ///< s: data checks, ordering, symbolic factorisation, workspaces
     double timeInit = 0;         ///< s: initial point
-    double timeKkt = 0;          ///< s: KKT assembly, numeric factorisation and solves
-    double timeScaling = 0;      ///< s: NT scaling and step lengths
+    double timeKkt = 0;          ///< s: KKT assembly, numeric factorisation and solves (Settings::timePhases)
+    double timeScaling = 0;      ///< s: NT scaling and step lengths (Settings::timePhases)
     double timeTotal = 0;        ///< s: solve(), setup excluded
     int kktDimension = 0;
     int regularisationBumps = 0; ///< factorisations redone with a larger static regularisation

@@ -35,7 +35,8 @@ inline double seconds(Clock::time_point a, Clock::time_point b) {
 /// The phase clock of the main loop: the time-stamp counter where there is one (a few ns to read,
 /// against ~25 ns for steady_clock on the VMs we run on, where six reads per iteration were ~2 % of
 /// a two-view triangulation's solve); solve() converts ticks to seconds with the rate steady_clock
-/// measures over the whole solve. Elsewhere steady_clock's own count.
+/// measures over the whole solve. Elsewhere steady_clock's own count. Read only with
+/// Settings::timePhases: even the counter's six reads were 4–5 % of that solve.
 inline std::uint64_t phaseTicks() {
 #if defined(__x86_64__) || defined(__i386__)
     return __rdtsc();
