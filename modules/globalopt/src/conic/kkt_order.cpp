@@ -177,8 +177,7 @@ bool localArrowOrder(const Graph& pat, int n, int p, std::vector<char>& shared, 
                      OrderScratch& scratch, const std::vector<char>* given) {
     constexpr int kMaxComp = 64;
     const int N = pat.size();
-    // Small systems are one component for smallOrder.
-    if (N < 64) return false;
+    if (N < kLocalArrowMinNodes) return false;  // one component for smallOrder
     const int* Pp = pat.start.data();
     const int* Pi = pat.index.data();
     if (given) {

@@ -33,6 +33,9 @@ struct OrderScratch {
 std::vector<int> arrowOrder(const Graph& pat, int n,
                             const std::vector<int>& base, std::vector<char>& shared);
 
+/// The fewest nodes localArrowOrder orders: smaller systems are one component for smallOrder.
+constexpr int kLocalArrowMinNodes = 64;
+
 /// The arrow order without a global minimum-degree order, for the patterns where it is plainly
 /// right: a few shared x-columns of high degree (as arrowOrder finds them) and every other connected
 /// component small (at most 64 nodes). Each component is ordered on its own by a greedy minimum

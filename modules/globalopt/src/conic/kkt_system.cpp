@@ -114,7 +114,8 @@ void KktSystem::setup(const SparseMatrix& A, const SparseMatrix& G, const ConeSe
     // The arrow structure with small terms: ordered term by term, no global minimum degree.
     std::vector<int>& local = local_;  // empty: no order (yet)
     if (!localArrowOrder(pat, n_, p_, shared, local, orderScratch_)) local.clear();
-    if (local.empty() && cones.numSoc() >= 3) {
+    // (with a shared set too, localArrowOrder leaves the smallest systems to smallOrder, below)
+    if (local.empty() && cones.numSoc() >= 3 && dim_ >= kLocalArrowMinNodes) {
         // the shared unknowns of a small arrow problem need not stand out by degree; they do by
         // the cone blocks they reach (coneCouplingColumns)
         std::vector<int> socOfRow(m_, -1);
