@@ -131,11 +131,12 @@ Status Solver::solve() {
             }
             const std::uint64_t t1 = tick();
             ticksScaling += t1 - t0;
-            // --- affine (predictor) step: d_s = λ∘λ, d_κ = τκ; its system is solved with sol1's
-            // in one pass over the factor
+            // --- affine (predictor) step: d_s = λ∘λ (kept in dsCorr for the corrector; the right-hand
+            // side needs only W(λ \ d_s) = s), d_κ = τκ; its system is solved with sol1's in one pass
+            // over the factor
             const auto& lambda = d.cones.lambda();
             d.cones.product(lambda.data(), lambda.data(), d.dsCorr.data());
-            d.directionRhs(1.0, d.dsCorr, d.rhsB);
+            d.directionRhsAffine(d.rhsB);
             d.factorAndSolve(false, d.mu > d.refineBelowMu ? -1 : st.refineSteps, info, true, rhsNorm);
             if (d.kktResidual > 1e-3 * (1 + rhsNorm) && lastStep > 0 && backtracks < 3 &&
                 d.backtrack(0.5 * lastStep)) {
@@ -159,9 +160,12 @@ Status Solver::solve() {
             const double oneMinus = std::max(0.0, std::min(1.0, 1 - alphaAff));
             const double sigma = oneMinus * oneMinus;
 
-            // --- combined (corrector) step: d_s = λ∘λ + (W⁻¹Δs_aff)∘(WΔz_aff) − σμe
-            d.cones.applyWinv(d.ds.data(), d.t1.data());
+            // --- combined (corrector) step: d_s = λ∘λ + (W⁻¹Δs_aff)∘(WΔz_aff) − σμe, where
+            // Δs_aff = −s − W²Δz_aff makes W⁻¹Δs_aff = −λ − WΔz_aff (as ECOS takes it; no W⁻¹ applied)
             d.cones.applyW(d.dz.data(), d.t2.data());
+            const double* lambdaData = lambda.data();
+            for (int i = 0; i < d.m; ++i)
+                d.t1[i] = -lambdaData[i] - d.t2[i];
             d.cones.product(d.t1.data(), d.t2.data(), d.t3.data());
             d.dsCorr += d.t3;  // dsCorr still holds λ∘λ from the affine step
             // − σμe: the identity's zeros would subtract σμ·0 = +0 (σμ > 0), which changes nothing

@@ -219,6 +219,8 @@ struct Solver::Impl {
     /// sol1 changed (the corrector reuses its (c, b, h)ᵀsol1); it leaves Δx, Δy alone, which only
     /// the corrector's step uses.
     void directionRhs(double dScale, const Vector& dsTarget, Vector& out);
+    /// directionRhs(1, λ∘λ, out) of the predictor, in closed form (t2 = s; t1 is left alone).
+    void directionRhsAffine(Vector& out);
     void directionFinish(double dScale, double dkappaTarget, bool affine);
     double q1 = 0;  // (c, b, h)ᵀsol1 of this iteration's sol1
     /// Factors and solves K·sol1 = rhs (and, with both, K·sol2 = rhsB in the same pass). rhsNorm:

@@ -97,6 +97,15 @@ void Solver::Impl::direction(double dScale, const Vector& dsTarget, double dkapp
     directionFinish(dScale, dkappaTarget, false);
 }
 
+void Solver::Impl::directionRhsAffine(Vector& out) {
+    // d_s = λ∘λ, so λ \ d_s = λ and W(λ \ d_s) = Wλ = s, which is taken as it is (ECOS does too): the
+    // inverse product and W cost 1.5–2 % of a two-view triangulation's solve, and only rounded it.
+    t2 = s;
+    out.head(n) = -rx;
+    out.segment(n, p) = -ry;
+    out.segment(n + p, m) = s - rz;
+}
+
 void Solver::Impl::directionRhs(double dScale, const Vector& dsTarget, Vector& out) {
     // t1 ← λ \ d_s, t2 ← W t1
     cones.inverseProduct(cones.lambda().data(), dsTarget.data(), t1.data());
