@@ -370,6 +370,22 @@ double socStepRun(const SocList& c, const double* s, const double* ds, const dou
 #if GLOBALOPT_SOC_LANES
     // Each lane keeps its own α; their minimum is the scalar loop's, every cone's step being
     // min(α, candidates that do not depend on α), never NaN (cones.hpp).
+    if (c.n >= 1 && c.n <= 2) {
+        // One or two cones, too few for lanes of cones: s and z side by side, (s₁, s₂, z₁, z₂)
+        // (one cone: twice). 2.2–2.8 % of a two-view triangulation's solve, whose cones are two of
+        // size 4 and one of size 3.
+        const int k1 = c.cones[0], k2 = c.cones[c.n - 1];
+        const int o1 = c.start[k1], o2 = c.start[k2];
+        Lanes4 ul[D], dul[D];
+        for (int i = 0; i < D; ++i) {
+            ul[i] = Lanes4{s[o1 + i], s[o2 + i], z[o1 + i], z[o2 + i]};
+            dul[i] = Lanes4{ds[o1 + i], ds[o2 + i], dz[o1 + i], dz[o2 + i]};
+        }
+        const Lanes4 uDet = {sDet[k1], sDet[k2], zDet[k1], zDet[k2]};
+        const Lanes4 acc = socStepLanes<D>(ul, dul, uDet, splat<Lanes4>(alpha));
+        for (int l = 0; l < 4; ++l) alpha = std::min(alpha, acc[l]);
+        return alpha;
+    }
     j = lanesRun(c, [&](const auto& lc) {
         using V = typename std::decay_t<decltype(lc)>::Lanes;
         V ul[D], dul[D];
