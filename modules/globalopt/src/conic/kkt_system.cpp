@@ -370,7 +370,7 @@ double KktSystem::solve(const double* rhs, double* sol, int refineSteps, Accurac
 }
 
 double KktSystem::solve2(const double* rhs, double* sol, const double* rhs2, double* sol2, int refineSteps,
-                         Accuracy accuracy, double* residual2) {
+                         Accuracy accuracy, double* residual2, bool refineSecond) {
     for (int i = 0; i < dim_; ++i) {
         rhsPerm_[perm_[i]] = rhs[i];
         rhsPermB_[perm_[i]] = rhs2[i];
@@ -391,9 +391,16 @@ double KktSystem::solve2(const double* rhs, double* sol, const double* rhs2, dou
     // The refinement of refineAndUnpermute for both systems in lockstep: while both still refine,
     // their products and correction solves share the passes; each follows its own stopping rule.
     const double targetA = refineTarget(rhs, accuracy), targetB = refineTarget(rhs2, accuracy);
-    multiplyTrue2(work_.data(), workB_.data(), res_.data(), resB_.data());
-    double normA = finishResidual(rhsPerm_.data(), res_.data()), normB = finishResidual(rhsPermB_.data(), resB_.data());
-    bool activeA = normA > targetA, activeB = normB > targetB;
+    double normA = 0, normB = 0;
+    if (refineSecond) {
+        multiplyTrue2(work_.data(), workB_.data(), res_.data(), resB_.data());
+        normA = finishResidual(rhsPerm_.data(), res_.data());
+        normB = finishResidual(rhsPermB_.data(), resB_.data());
+    } else {
+        multiplyTrue(work_.data(), res_.data());
+        normA = finishResidual(rhsPerm_.data(), res_.data());
+    }
+    bool activeA = normA > targetA, activeB = normB > targetB;  // normB = 0: inactive
     lastAccurate_ = !activeA && !activeB;
     for (int step = 0; step < refineSteps && (activeA || activeB); ++step) {
         double newA = 0, newB = 0;

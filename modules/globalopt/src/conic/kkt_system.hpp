@@ -62,11 +62,13 @@ public:
     double solve(const double* rhs, double* sol, int refineSteps, Accuracy accuracy);
     /// solve() on two right-hand sides with one pass over the factor for the first solve (the
     /// refinement, if any, then runs for each on its own). Each result is exactly what solve() gives;
-    /// returns the first one's residual, the second's in *residual2.
+    /// returns the first one's residual, the second's in *residual2. With refineSecond false, the
+    /// second system is left as the factor solves it (no residual: *residual2 = 0), as solve() with
+    /// refineSteps < 0 leaves it.
     double solve2(const double* rhs, double* sol, const double* rhs2, double* sol2, int refineSteps,
-                  Accuracy accuracy, double* residual2);
+                  Accuracy accuracy, double* residual2, bool refineSecond = true);
     /// Whether the last solve() or solve2() met its target without a correction step (false if it
-    /// skipped the residual).
+    /// skipped the residual; for solve2, of the systems it refines).
     bool lastSolveWasAccurate() const { return lastAccurate_; }
 
     /// Changes the static regularisation δ (written at the next factor()).

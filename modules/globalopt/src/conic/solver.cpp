@@ -133,11 +133,13 @@ Status Solver::solve() {
             ticksScaling += t1 - t0;
             // --- affine (predictor) step: d_s = λ∘λ (kept in dsCorr for the corrector; the right-hand
             // side needs only W(λ \ d_s) = s), d_κ = τκ; its system is solved with sol1's in one pass
-            // over the factor
+            // over the factor, and not refined: it only steers σ and the corrector, whose own solve is
+            // (late in the solve, 1.5–3 % of the time went into the predictor's residual and
+            // corrections; the same iterations on the 144 CBF files)
             const auto& lambda = d.cones.lambda();
             d.cones.product(lambda.data(), lambda.data(), d.dsCorr.data());
             d.directionRhsAffine(d.rhsB);
-            d.factorAndSolve(false, d.mu > d.refineBelowMu ? -1 : st.refineSteps, info, true, rhsNorm);
+            d.factorAndSolve(false, d.mu > d.refineBelowMu ? -1 : st.refineSteps, info, false, rhsNorm);
             if (d.kktResidual > 1e-3 * (1 + rhsNorm) && lastStep > 0 && backtracks < 3 &&
                 d.backtrack(0.5 * lastStep)) {
                 // The Newton system broke down here (W² too ill-conditioned for the factor, larger δ

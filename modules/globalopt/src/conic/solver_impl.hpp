@@ -223,9 +223,10 @@ struct Solver::Impl {
     void directionRhsAffine(Vector& out);
     void directionFinish(double dScale, double dkappaTarget, bool affine);
     double q1 = 0;  // (c, b, h)ᵀsol1 of this iteration's sol1
-    /// Factors and solves K·sol1 = rhs (and, with both, K·sol2 = rhsB in the same pass). rhsNorm:
-    /// infNorm(rhs), which the main loop's constant rhs has once per solve.
-    void factorAndSolve(bool identity, int refine, Info& info, bool both, double rhsNorm);
+    /// Factors and solves K·sol1 = rhs and K·sol2 = rhsB in the same pass, sol2 refined (as sol1 is,
+    /// when refine ≥ 0) only with refineSecond. rhsNorm: infNorm(rhs), which the main loop's
+    /// constant rhs has once per solve.
+    void factorAndSolve(bool identity, int refine, Info& info, bool refineSecond, double rhsNorm);
     double kktResidual = 0;  // factorAndSolve: the residual of the solve it kept (0 if unchecked)
     double mu = 0, refineBelowMu = 0;  // current μ; refine the direction solves only below this
     double stepLength(double alphaMax);

@@ -21,7 +21,7 @@ void Solver::Impl::initialPoint(Info& info) {
     rhs.segment(n + p, m) = h;
     rhsB.setZero();
     rhsB.head(n) = -cI;
-    factorAndSolve(true, set.refineSteps, info, true, infNorm(rhs));  // both systems, one factor pass
+    factorAndSolve(true, set.refineSteps, info, true, infNorm(rhs));  // both systems refined, one factor pass
     x = sol1.head(n);
     s = -sol1.segment(n + p, m);
     double a = cones.maxViolation(s.data());

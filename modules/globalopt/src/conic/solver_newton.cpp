@@ -13,12 +13,13 @@ namespace conic {
 
 using namespace detail;
 
-// Factors K (at the current scaling, or with W = I for the initial point) and solves K·sol1 = rhs.
-// A factor with the nominal δ can be useless — near the boundary W² spans many decades (residual
+// Factors K (at the current scaling, or with W = I for the initial point) and solves K·sol1 = rhs
+// and K·sol2 = rhsB in one pass; sol2 is refined only with refineSecond (the residual tests below
+// are sol1's). A factor with the nominal δ can be useless — near the boundary W² spans many decades (residual
 // 0.25 seen on a random problem), and equality rows can spoil even W = I (0.33 seen): then it
 // refactors with a larger δ — the factor is only a preconditioner, refinement runs against the
 // true K — and keeps the best. refine < 0 skips the check (far from the solution).
-void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info, bool both, double rhsNorm) {
+void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info, bool refineSecond, double rhsNorm) {
     double reg = set.staticReg, bestReg = reg, bestRes = kInf;
     auto factorWith = [&](double delta) {
         kkt.setStaticReg(delta);
@@ -28,12 +29,10 @@ void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info, bool bo
             kkt.factor(cones, set.dynamicRegEps, set.dynamicRegDelta);
     };
     auto solveWith = [&]() {
-        if (!both)
-            return kkt.solve(rhs.data(), sol1.data(), refine, KktSystem::Accuracy::Direction);
         double resB = 0;
         const double res = kkt.solve2(rhs.data(), sol1.data(), rhsB.data(), sol2.data(), refine,
-                                      KktSystem::Accuracy::Direction, &resB);
-        if (set.verbose > 1)
+                                      KktSystem::Accuracy::Direction, &resB, refineSecond);
+        if (set.verbose > 1 && refineSecond)
             std::printf("     kkt residual %.2e (rhs %.2e)\n", resB, rhsB.lpNorm<Eigen::Infinity>());
         return res;
     };
@@ -59,8 +58,7 @@ void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info, bool bo
             bestReg = reg;
             kkt.saveFactor();
             bestSol1 = sol1;
-            if (both)
-                bestSol2 = sol2;
+            bestSol2 = sol2;
         } else if (reg != bestReg && !std::isfinite(bestRes)) {  // nothing better kept: as it was
             factorWith(bestReg);
             kktResidual = solveWith();
@@ -71,8 +69,7 @@ void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info, bool bo
             else
                 kkt.restoreFactor(cones);
             sol1.swap(bestSol1);
-            if (both)
-                sol2.swap(bestSol2);
+            sol2.swap(bestSol2);
             return;
         }
         if (attempt == 3)
@@ -89,7 +86,8 @@ void Solver::Impl::direction(double dScale, const Vector& dsTarget, double dkapp
     directionRhs(dScale, dsTarget, rhsB);  // rhs keeps (−c, b, h) for the next iteration
     // Far from the solution (μ well above its final size) the regularised solve is accurate enough
     // for a Newton direction: skip the residual check and refinement, which cost as much again. So
-    // also when this factor's first two solves (τ and predictor) met the target unrefined.
+    // also when this factor's first solve (τ's; the predictor's is not checked) met the target
+    // unrefined.
     const int refine = mu > refineBelowMu || kkt.lastSolveWasAccurate() ? -1 : set.refineSteps;
     const double res2 = kkt.solve(rhsB.data(), sol2.data(), refine, KktSystem::Accuracy::Direction);
     if (set.verbose > 1)
