@@ -1,6 +1,7 @@
 // ConeSet's SOC operations on many cones of sizes 3 and 4 against the same cones one ConeSet at a
 // time: the kernels take a size's cones several at a time where SIMD lanes are available
-// (cone_kernels.cpp) and a lone cone always by the scalar code, and the bits must not differ.
+// (cone_kernels.cpp) and a lone cone by the scalar code (its step length by a lane each for its s
+// and z), and the bits must not differ.
 #include "conic/cones.hpp"
 #include "test_rng.hpp"
 
