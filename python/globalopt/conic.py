@@ -47,7 +47,8 @@ def solve(c, A, b, G, h, l, q=(), r=(), xlo=None, xhi=None, **settings):
     OPTIMAL, PRIMAL_INFEASIBLE, DUAL_INFEASIBLE, MAX_ITERATIONS, TIME_LIMIT, NUMERICAL_ERROR,
     EARLY_EXIT), 'iterations', 'primal_objective', 'dual_objective', 'primal_residual',
     'dual_residual', 'gap', 'lower_bound' (certified), 'infeasibility_certified', the times
-    'time_setup', 'time_init', 'time_kkt', 'time_scaling', 'time_total' (s), 'kkt_dimension'
+    'time_setup', 'time_init', 'time_kkt', 'time_scaling', 'time_total' (s; the phases 'time_kkt'
+    and 'time_scaling' are 0 unless time_phases=True), 'kkt_dimension'
     'factor_nonzeros', and the counts 'factorizations', 'triangular_solves' and
     'regularisation_bumps' (refactorisations with a larger static regularisation)."""
     return _c.solve(_problem(c, A, b, G, h, l, q, r, xlo, xhi), _settings(settings))

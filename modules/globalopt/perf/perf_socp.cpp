@@ -46,7 +46,8 @@ int main(int argc, char** argv) {
             files.push_back(argv[i]);
     }
     if (files.empty()) {
-        std::fprintf(stderr, "usage: perf_socp [--repeat N] [--answers] [--phases] [--verbose LEVEL] [--setup-only] file.cbf ...\n");
+        std::fprintf(stderr, "usage: perf_socp [--repeat N] [--answers] [--phases] [--verbose LEVEL] "
+                             "[--setup-only] file.cbf ...\n");
         return 2;
     }
     std::printf("%-40s %5s %5s %9s %9s %9s %9s %9s\n", "file", "dim", "iter", "setup_us", "solve_us",

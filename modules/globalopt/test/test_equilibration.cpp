@@ -68,7 +68,8 @@ TEST(SocpEquilibration, SameRowColumnsGiveTheBitsOfColumnByColumn) {
     auto longPattern = [&](int count) {
         std::vector<int> rows;
         for (int i = 0; i < m; ++i) rows.push_back(i);
-        for (int i = m - 1; i > 0; --i) std::swap(rows[i], rows[static_cast<int>(rng.uniform(0, i + 1)) % (i + 1)]);
+        for (int i = m - 1; i > 0; --i)
+            std::swap(rows[i], rows[static_cast<int>(rng.uniform(0, i + 1)) % (i + 1)]);
         rows.resize(count);
         std::sort(rows.begin(), rows.end());
         return rows;

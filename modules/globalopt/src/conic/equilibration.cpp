@@ -89,7 +89,8 @@ void sameRowsRuns(const SparseMatrix& M, std::vector<std::pair<int, int>>& runs)
         const int len = colStart[j + 1] - colStart[j];
         int end = j + 1;
         if (len > 64)
-            while (end < M.outerSize() && end - j < kMaxSameRows && colStart[end + 1] - colStart[end] == len &&
+            while (end < M.outerSize() && end - j < kMaxSameRows &&
+                   colStart[end + 1] - colStart[end] == len &&
                    std::equal(rows + colStart[j], rows + colStart[j + 1], rows + colStart[end]))
                 ++end;
         if (end - j >= 2) runs.emplace_back(j, end - j);

@@ -21,7 +21,8 @@ struct Equilibration {
     Vector D, EA, EG;  ///< column and row scalings (all 1: none)
     double sigma = 1;  ///< cost scaling
     Vector work;       ///< scratch of compute (kept for a reused object)
-    std::vector<std::pair<int, int>> runsA, runsG;  ///< scratch of compute: A's, G's columns of one row pattern
+    /// Scratch of compute: the runs of A's and of G's columns with one row pattern.
+    std::vector<std::pair<int, int>> runsA, runsG;
 
     /// Computes the scalings from A, G (internal, second-order cones only) and c, in `iterations`
     /// Ruiz sweeps, each factor clamped to [1e-2, 1e2] (1e±4, as Clarabel, broke a random problem

@@ -15,10 +15,10 @@ using namespace detail;
 
 // Factors K (at the current scaling, or with W = I for the initial point) and solves K·sol1 = rhs
 // and K·sol2 = rhsB in one pass; sol2 is refined only with refineSecond (the residual tests below
-// are sol1's). A factor with the nominal δ can be useless — near the boundary W² spans many decades (residual
-// 0.25 seen on a random problem), and equality rows can spoil even W = I (0.33 seen): then it
-// refactors with a larger δ — the factor is only a preconditioner, refinement runs against the
-// true K — and keeps the best. refine < 0 skips the check (far from the solution).
+// are sol1's). A factor with the nominal δ can be useless — near the boundary W² spans many
+// decades (residual 0.25 seen on a random problem), and equality rows can spoil even W = I (0.33
+// seen): then it refactors with a larger δ — the factor is only a preconditioner, refinement runs
+// against the true K — and keeps the best. refine < 0 skips the check (far from the solution).
 void Solver::Impl::factorAndSolve(bool identity, int refine, Info& info, bool refineSecond, double rhsNorm) {
     double reg = set.staticReg, bestReg = reg, bestRes = kInf;
     auto factorWith = [&](double delta) {
