@@ -24,7 +24,8 @@ endif()
 option(GLOBALOPT_BUILD_TESTS "Build the GoogleTest suite" ${_globalopt_extras})
 option(GLOBALOPT_BUILD_SAMPLES "Build samples/" ${_globalopt_extras})
 option(GLOBALOPT_BUILD_PYTHON "Build the Python extension (pybind11)" ON)
-option(GLOBALOPT_NATIVE "Compile for the build machine's CPU (-march=native, without AVX-512)" ${_globalopt_extras})
+option(GLOBALOPT_NATIVE "Compile for the build machine's CPU (-march=native, without AVX-512)"
+       ${_globalopt_extras})
 if(GLOBALOPT_NATIVE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     add_compile_options(-march=native)
     # Without AVX-512 (AVX2 at most) where the CPU has it: Eigen uses 512-bit registers whenever

@@ -247,7 +247,8 @@ def main():
 
     # ----- table -----
     print(f"\nSOCP benchmark — node relaxations ({args.norm}, {args.relaxation}), "
-          f"per instance the fastest of {args.rounds} rounds of best-of-{args.repeat}, solver clocks with setup, ms")
+          f"per instance the fastest of {args.rounds} rounds of best-of-{args.repeat}, "
+          f"solver clocks with setup, ms")
     hdr = (f"{'shape':13s} {'k':>4s} {'n':>3s} {'ours':>8s} {'clarabel':>8s} {'qoco':>8s} "
            f"{'×clar':>6s} {'×qoco':>6s} {'it':>4s} {'it_cl':>5s} {'it_qo':>5s} {'µs/it':>7s} "
            f"{'maxdiff':>8s} {'agree':>5s} {'skip':>4s}")
@@ -260,7 +261,8 @@ def main():
               f"{e['qoco_iters_median']:5.0f} {1e6 * c['ours_per_iter_median_s']:7.1f} "
               f"{c['max_rel_obj_diff']:8.1e} {str(c['all_agree']):>5s} {e['skipped']:4d}")
         if len(c["ratio_clarabel_per_round"]) > 1:
-            print("    ×clar of each round alone: " + " ".join(f"{x:.2f}" for x in c["ratio_clarabel_per_round"]))
+            rounds = " ".join(f"{x:.2f}" for x in c["ratio_clarabel_per_round"])
+            print(f"    ×clar of each round alone: {rounds}")
         for b in e["bad"]:
             print(f"    disagrees: {b}")
         if e["qoco_disagree"]:
@@ -305,7 +307,8 @@ def main():
     out = pathlib.Path(args.out) if args.out else \
         pathlib.Path(os.environ.get("GLOBALOPT_BENCH_DIR", ROOT / "build/bench")) / "socp.json"
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"timing": {"repeat": args.repeat, "rounds": args.rounds}, "classes": results, "warm": warm_out}, indent=2) + "\n")
+    timing = {"repeat": args.repeat, "rounds": args.rounds}
+    out.write_text(json.dumps({"timing": timing, "classes": results, "warm": warm_out}, indent=2) + "\n")
     print(f"wrote {out}")
     return 0
 

@@ -25,6 +25,8 @@ double clampScale(double v) { return std::min(kMaxScale, std::max(kMinScale, v))
 /// column by column (maxima are exact and order-free: the same norms). Four rows at a time in
 /// vectors where there is AVX. The setup of resection from 20 points on took 8–11 % less.
 constexpr int kMaxSameRows = 16;
+/// Columns of more entries are long (a shared unknown's), and worth a run of their own.
+constexpr int kLongColumn = 64;
 
 void sameRowsNorms(const SparseMatrix& M, int j0, int count, const double* e, const Vector& D, double* col,
                    double* row) {
@@ -80,7 +82,7 @@ void sameRowsNorms(const SparseMatrix& M, int j0, int count, const double* e, co
 }
 
 /// The runs of sameRowsNorms in M: (first column, count) of each run of at least two consecutive
-/// columns of more than 64 entries with one row pattern.
+/// long columns (more than kLongColumn entries) with one row pattern.
 void sameRowsRuns(const SparseMatrix& M, std::vector<std::pair<int, int>>& runs) {
     runs.clear();
     const int* colStart = M.outerIndexPtr();
@@ -88,7 +90,7 @@ void sameRowsRuns(const SparseMatrix& M, std::vector<std::pair<int, int>>& runs)
     for (int j = 0; j < M.outerSize();) {
         const int len = colStart[j + 1] - colStart[j];
         int end = j + 1;
-        if (len > 64)
+        if (len > kLongColumn)
             while (end < M.outerSize() && end - j < kMaxSameRows &&
                    colStart[end + 1] - colStart[end] == len &&
                    std::equal(rows + colStart[j], rows + colStart[j + 1], rows + colStart[end]))

@@ -390,17 +390,15 @@ double KktSystem::solve2(const double* rhs, double* sol, const double* rhs2, dou
     }
     // The refinement of refineAndUnpermute for both systems in lockstep: while both still refine,
     // their products and correction solves share the passes; each follows its own stopping rule.
+    // Without refineSecond the second system gets no residual: normB = 0 keeps it inactive.
     const double targetA = refineTarget(rhs, accuracy), targetB = refineTarget(rhs2, accuracy);
-    double normA = 0, normB = 0;
-    if (refineSecond) {
+    if (refineSecond)
         multiplyTrue2(work_.data(), workB_.data(), res_.data(), resB_.data());
-        normA = finishResidual(rhsPerm_.data(), res_.data());
-        normB = finishResidual(rhsPermB_.data(), resB_.data());
-    } else {
+    else
         multiplyTrue(work_.data(), res_.data());
-        normA = finishResidual(rhsPerm_.data(), res_.data());
-    }
-    bool activeA = normA > targetA, activeB = normB > targetB;  // normB = 0: inactive
+    double normA = finishResidual(rhsPerm_.data(), res_.data());
+    double normB = refineSecond ? finishResidual(rhsPermB_.data(), resB_.data()) : 0;
+    bool activeA = normA > targetA, activeB = normB > targetB;
     lastAccurate_ = !activeA && !activeB;
     for (int step = 0; step < refineSteps && (activeA || activeB); ++step) {
         double newA = 0, newB = 0;
